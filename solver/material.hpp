@@ -1,0 +1,24 @@
+// Elastic and frictional material of grains and walls.
+#pragma once
+#include <string>
+
+namespace cp {
+
+struct Material {
+  std::string name = "quartz";
+  double G = 3.0e9;        // shear modulus [Pa]    (model-parameters.md §1, [guess] until calibrated)
+  double nu = 0.3;         // Poisson ratio [-]
+  double mu = 0.35;        // Coulomb friction coefficient [-]
+  double density = 2650;   // [kg/m3]
+  double E() const { return 2.0 * G * (1.0 + nu); }
+};
+
+// Walls are rigid by default (infinite modulus), smooth (mu = 0), as in the paper §4.1.
+struct WallMaterial {
+  double G = 0;            // 0 means rigid (infinite stiffness)
+  double nu = 0.3;
+  double mu = 0.0;
+  bool rigid() const { return G <= 0; }
+};
+
+}  // namespace cp

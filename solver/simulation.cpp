@@ -1,0 +1,575 @@
+#include "solver/simulation.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numeric>
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+
+namespace cp {
+
+const char* to_string(ModelMode m) {
+  switch (m) {
+    case ModelMode::Reference: return "reference";
+    case ModelMode::NonCrushable: return "noncrushable";
+    case ModelMode::Elastic: return "elastic";
+  }
+  return "?";
+}
+
+ModelMode model_mode_from_string(const std::string& s) {
+  if (s == "reference") return ModelMode::Reference;
+  if (s == "noncrushable") return ModelMode::NonCrushable;
+  if (s == "elastic") return ModelMode::Elastic;
+  throw InputError("model must be one of reference, noncrushable, elastic (got '" + s + "')");
+}
+
+void Simulation::set_threads(int n) {
+  prm.threads = std::max(1, n);
+#ifdef _OPENMP
+  omp_set_num_threads(prm.threads);
+#endif
+}
+
+double Simulation::effective_mu(int mat) const {
+  if (prm.mode == ModelMode::Elastic) return prm.elastic_mu;
+  if (friction_override >= 0) return friction_override;
+  return materials[mat].mu;
+}
+
+// Ball–wall: the same Hertz–Mindlin law with proper two-body Hertz combination of the grain's and the
+// wall's moduli (rigid wall: E* = E/(1-nu^2), G* = G/(2-nu)), R* = R_ball; no mirrored ball
+// (model-parameters.md §3; LAMMPS wall/gran uses the same convention).
+HertzMindlin::Params Simulation::wall_params(int mat) const {
+  const Material& m = materials[mat];
+  double inv_e = (1 - m.nu * m.nu) / m.E(), inv_g = (2 - m.nu) / m.G;
+  if (!wall_material.rigid()) {
+    const double Ew = 2 * wall_material.G * (1 + wall_material.nu);
+    inv_e += (1 - wall_material.nu * wall_material.nu) / Ew;
+    inv_g += (2 - wall_material.nu) / wall_material.G;
+  }
+  double mu = std::min(m.mu, wall_material.mu);
+  if (prm.mode == ModelMode::Elastic && wall_material.mu > 0) mu = prm.elastic_mu;
+  // Mindlin k_s = 8 G* a with G* of the pair: params stores G* so that 8 G* a is the wall's k_s.
+  return {1.0 / inv_e, 1.0 / inv_g, mu};
+}
+
+double Simulation::rayleigh_time() const {
+  // Rayleigh time dt_R = pi r sqrt(rho/G) / (0.1631 nu + 0.8766) of the smallest grain
+  // (model-parameters.md §6), with the density scaling factor applied to rho.
+  double best = std::numeric_limits<double>::infinity();
+  for (size_t k = 0; k < p.size(); ++k) {
+    const Material& m = materials[p.mat[k]];
+    const double t = kPi * p.r[k] * std::sqrt(m.density * prm.density_scale / m.G) / (0.1631 * m.nu + 0.8766);
+    best = std::min(best, t);
+  }
+  return best;
+}
+
+void Simulation::update_time_step() { dt = prm.dt_safety * rayleigh_time(); }
+
+void Simulation::init() {
+  if (p.size() == 0) throw InputError("specimen has no particles");
+  for (const Material& m : materials) {
+    if (!(m.G > 0)) throw InputError("material " + m.name + ": G must be > 0");
+    if (!(m.nu > -1 && m.nu < 0.5)) throw InputError("material " + m.name + ": nu must be in (-1, 0.5)");
+    if (!(m.mu >= 0)) throw InputError("material " + m.name + ": mu must be >= 0");
+    if (!(m.density > 0)) throw InputError("material " + m.name + ": density must be > 0");
+  }
+  for (size_t k = 0; k < p.size(); ++k) {
+    if (!(p.r[k] > 0)) throw InputError("particle " + std::to_string(p.id[k]) + ": radius must be > 0");
+    if (p.mat[k] < 0 || p.mat[k] >= (int)materials.size()) throw InputError("particle material index out of range");
+    next_id = std::max(next_id, p.id[k] + 1);
+  }
+  mass_.resize(p.size());
+  inertia_.resize(p.size());
+  double rmin = std::numeric_limits<double>::infinity();
+  for (size_t k = 0; k < p.size(); ++k) {
+    const double m = materials[p.mat[k]].density * prm.density_scale * 4.0 / 3.0 * kPi * p.r[k] * p.r[k] * p.r[k];
+    mass_[k] = m;
+    inertia_[k] = 0.4 * m * p.r[k] * p.r[k];
+    rmin = std::min(rmin, p.r[k]);
+  }
+  skin_ = prm.skin > 0 ? prm.skin : 0.2 * rmin;
+  for (auto& ws : wall_shear) ws.resize(p.size(), Vec3::Zero());
+  if (dt <= 0) update_time_step();
+  if (ref_length[0] <= 0) reset_reference_lengths();
+  set_threads(prm.threads);
+  need_rebuild_ = true;
+}
+
+void Simulation::reset_reference_lengths() {
+  for (int a = 0; a < 3; ++a) ref_length[a] = length(a);
+}
+
+std::vector<Simulation::PairHistory> Simulation::export_pair_histories() const {
+  if (have_pending_ && pi_.empty()) return pending_;
+  std::vector<PairHistory> h;
+  for (size_t k = 0; k < pi_.size(); ++k) {
+    if (pshear_[k].squaredNorm() == 0.0) continue;
+    const uint64_t a = p.id[pi_[k]], b = p.id[pj_[k]];
+    h.push_back({a, b, pshear_[k]});  // owner has the lower id by construction
+  }
+  std::sort(h.begin(), h.end(), [](const PairHistory& u, const PairHistory& v) {
+    return u.id_lo != v.id_lo ? u.id_lo < v.id_lo : u.id_hi < v.id_hi;
+  });
+  return h;
+}
+
+void Simulation::import_pair_histories(const std::vector<PairHistory>& h) {
+  pending_ = h;
+  std::sort(pending_.begin(), pending_.end(), [](const PairHistory& u, const PairHistory& v) {
+    return u.id_lo != v.id_lo ? u.id_lo < v.id_lo : u.id_hi < v.id_hi;
+  });
+  have_pending_ = true;
+  pi_.clear();
+  need_rebuild_ = true;
+}
+
+void Simulation::build_neighbours() {
+  const size_t n = p.size();
+  // Histories to carry over: the current ones (keyed by ids) unless some were imported.
+  std::vector<PairHistory> hist = have_pending_ ? std::move(pending_) : export_pair_histories();
+  have_pending_ = false;
+  pending_.clear();
+  if (mass_.size() != n || topology_changed_) {  // grains added or removed (crushing): recompute masses
+    mass_.resize(n);
+    inertia_.resize(n);
+    for (size_t k = 0; k < n; ++k) {
+      const double m = materials[p.mat[k]].density * prm.density_scale * 4.0 / 3.0 * kPi * p.r[k] * p.r[k] * p.r[k];
+      mass_[k] = m;
+      inertia_[k] = 0.4 * m * p.r[k] * p.r[k];
+    }
+  }
+  // Cell list over the box spanned by the walls (grains slightly outside are clamped to edge cells).
+  double rmax = 0;
+  for (size_t k = 0; k < n; ++k) rmax = std::max(rmax, p.r[k]);
+  const double cell = 2 * rmax + skin_;
+  std::array<int, 3> nc;
+  std::array<double, 3> lo;
+  for (int a = 0; a < 3; ++a) {
+    lo[a] = wall_pos[2 * a];
+    nc[a] = std::max(1, std::min(512, (int)std::floor(length(a) / cell)));
+  }
+  auto cidx = [&](const Vec3& x, int a) {
+    const int c = (int)std::floor((x[a] - lo[a]) / length(a) * nc[a]);
+    return std::clamp(c, 0, nc[a] - 1);
+  };
+  const size_t ncell = (size_t)nc[0] * nc[1] * nc[2];
+  std::vector<uint32_t> cstart(ncell + 1, 0), cpart(n), pc(n);
+  for (size_t k = 0; k < n; ++k) {
+    pc[k] = (uint32_t)((size_t)cidx(p.x[k], 0) + nc[0] * ((size_t)cidx(p.x[k], 1) + nc[1] * (size_t)cidx(p.x[k], 2)));
+    cstart[pc[k] + 1]++;
+  }
+  std::partial_sum(cstart.begin(), cstart.end(), cstart.begin());
+  {
+    std::vector<uint32_t> fill(cstart.begin(), cstart.end() - 1);
+    for (size_t k = 0; k < n; ++k) cpart[fill[pc[k]]++] = (uint32_t)k;
+  }
+  pstart_.assign(n + 1, 0);
+  pi_.clear();
+  pj_.clear();
+  std::vector<std::pair<uint64_t, uint32_t>> cand;
+  for (size_t i = 0; i < n; ++i) {
+    cand.clear();
+    const int cx = cidx(p.x[i], 0), cy = cidx(p.x[i], 1), cz = cidx(p.x[i], 2);
+    for (int dz = -1; dz <= 1; ++dz) {
+      const int z = cz + dz;
+      if (z < 0 || z >= nc[2]) continue;
+      for (int dy = -1; dy <= 1; ++dy) {
+        const int y = cy + dy;
+        if (y < 0 || y >= nc[1]) continue;
+        for (int dx = -1; dx <= 1; ++dx) {
+          const int x = cx + dx;
+          if (x < 0 || x >= nc[0]) continue;
+          const size_t c = (size_t)x + nc[0] * ((size_t)y + nc[1] * (size_t)z);
+          for (uint32_t e = cstart[c]; e < cstart[c + 1]; ++e) {
+            const uint32_t j = cpart[e];
+            if (p.id[j] <= p.id[i]) continue;
+            const double rc = p.r[i] + p.r[j] + skin_;
+            if ((p.x[i] - p.x[j]).squaredNorm() < rc * rc) cand.emplace_back(p.id[j], j);
+          }
+        }
+      }
+    }
+    std::sort(cand.begin(), cand.end());
+    for (auto& c : cand) {
+      pi_.push_back((uint32_t)i);
+      pj_.push_back(c.second);
+    }
+    pstart_[i + 1] = (uint32_t)pi_.size();
+  }
+  const size_t np = pi_.size();
+  pshear_.assign(np, Vec3::Zero());
+  pf_.assign(np, Vec3::Zero());
+  pti_.assign(np, Vec3::Zero());
+  ptj_.assign(np, Vec3::Zero());
+  pover_.assign(np, 0.0);
+  pkn_.assign(np, 0.0);
+  pslide_.assign(np, 0);
+  // Transfer histories by id: hist is sorted by (id_lo, id_hi); owner lists are sorted by partner id.
+  if (!hist.empty()) {
+    for (size_t i = 0; i < n; ++i) {
+      if (pstart_[i] == pstart_[i + 1]) continue;
+      auto it = std::lower_bound(hist.begin(), hist.end(), p.id[i],
+                                 [](const PairHistory& h, uint64_t id) { return h.id_lo < id; });
+      for (uint32_t k = pstart_[i]; k < pstart_[i + 1] && it != hist.end() && it->id_lo == p.id[i]; ++k) {
+        const uint64_t jid = p.id[pj_[k]];
+        while (it != hist.end() && it->id_lo == p.id[i] && it->id_hi < jid) ++it;
+        if (it != hist.end() && it->id_lo == p.id[i] && it->id_hi == jid) pshear_[k] = it->shear;
+      }
+    }
+  }
+  // Gather lists: for each particle, its pairs sorted by partner id (fixed summation order).
+  gstart_.assign(n + 1, 0);
+  for (size_t k = 0; k < np; ++k) {
+    gstart_[pi_[k] + 1]++;
+    gstart_[pj_[k] + 1]++;
+  }
+  std::partial_sum(gstart_.begin(), gstart_.end(), gstart_.begin());
+  gent_.assign(2 * np, 0);
+  {
+    std::vector<uint32_t> fill(gstart_.begin(), gstart_.end() - 1);
+    for (size_t k = 0; k < np; ++k) {
+      gent_[fill[pi_[k]]++] = (uint32_t)(k << 1);
+      gent_[fill[pj_[k]]++] = (uint32_t)((k << 1) | 1u);
+    }
+  }
+  for (size_t k = 0; k < n; ++k) {
+    std::sort(gent_.begin() + gstart_[k], gent_.begin() + gstart_[k + 1], [&](uint32_t a, uint32_t b) {
+      const uint32_t pa = a >> 1, pb = b >> 1;
+      const uint64_t ia = (a & 1u) ? p.id[pi_[pa]] : p.id[pj_[pa]];
+      const uint64_t ib = (b & 1u) ? p.id[pi_[pb]] : p.id[pj_[pb]];
+      return ia < ib;
+    });
+  }
+  // Wall candidates: grains closer than the skin to a wall. Wall shear histories follow the grain's id.
+  std::array<std::vector<Vec3>, 6> old_ws = wall_shear;
+  const bool reordered = topology_changed_ || build_ids_.size() != n;
+  std::vector<size_t> old_index;
+  if (reordered && !build_ids_.empty()) {
+    std::vector<std::pair<uint64_t, size_t>> m(build_ids_.size());
+    for (size_t k = 0; k < build_ids_.size(); ++k) m[k] = {build_ids_[k], k};
+    std::sort(m.begin(), m.end());
+    old_index.assign(n, SIZE_MAX);
+    for (size_t k = 0; k < n; ++k) {
+      auto it = std::lower_bound(m.begin(), m.end(), std::make_pair(p.id[k], (size_t)0));
+      if (it != m.end() && it->first == p.id[k]) old_index[k] = it->second;
+    }
+  }
+  for (int wl = 0; wl < 6; ++wl) {
+    const int a = wl / 2;
+    wall_shear[wl].assign(n, Vec3::Zero());
+    for (size_t k = 0; k < n; ++k) {
+      size_t o = k;
+      if (reordered) o = old_index.empty() ? SIZE_MAX : old_index[k];
+      if (o != SIZE_MAX && o < old_ws[wl].size()) wall_shear[wl][k] = old_ws[wl][o];
+    }
+    wc_[wl].clear();
+    for (size_t k = 0; k < n; ++k) {
+      const double gap = (wl % 2 == 0) ? p.x[k][a] - wall_pos[wl] : wall_pos[wl] - p.x[k][a];
+      if (gap - p.r[k] < skin_) wc_[wl].push_back((uint32_t)k);
+    }
+    wf_[wl].assign(wc_[wl].size(), Vec3::Zero());
+    wt_[wl].assign(wc_[wl].size(), Vec3::Zero());
+    wfn_[wl].assign(wc_[wl].size(), 0.0);
+    wkn_[wl].assign(wc_[wl].size(), 0.0);
+    wover_[wl].assign(wc_[wl].size(), 0.0);
+    wall_build_[wl] = wall_pos[wl];
+  }
+  x_build_ = p.x;
+  build_ids_ = p.id;
+  topology_changed_ = false;
+  need_rebuild_ = false;
+  ++rebuilds_;
+}
+
+void Simulation::pair_forces() {
+  const size_t n = p.size();
+  const double dt_ = dt;
+  // Per-material pair parameters (paper eqs 3-4 with mean G, nu).
+  const size_t nm = materials.size();
+  std::vector<HertzMindlin::Params> pp(nm * nm);
+  for (size_t a = 0; a < nm; ++a)
+    for (size_t b = 0; b < nm; ++b) {
+      pp[a * nm + b] = HertzMindlin::params(materials[a].G, materials[a].nu, effective_mu((int)a), materials[b].G,
+                                            materials[b].nu, effective_mu((int)b));
+    }
+#pragma omp parallel for schedule(static, 64)
+  for (size_t i = 0; i < n; ++i) {
+    const Vec3 xi = p.x[i], vi = p.v[i], wi = p.w[i];
+    const double ri = p.r[i];
+    for (uint32_t k = pstart_[i]; k < pstart_[i + 1]; ++k) {
+      const uint32_t j = pj_[k];
+      const Vec3 d = xi - p.x[j];
+      const double rs = ri + p.r[j];
+      const double d2 = d.squaredNorm();
+      if (d2 >= rs * rs) {
+        pover_[k] = 0;
+        pkn_[k] = 0;
+        pslide_[k] = 0;
+        pshear_[k].setZero();
+        pf_[k].setZero();
+        pti_[k].setZero();
+        ptj_[k].setZero();
+        continue;
+      }
+      const double dist = std::sqrt(d2);
+      HertzMindlin::Geometry g;
+      g.n = d / dist;
+      g.overlap = rs - dist;
+      const double rj = p.r[j];
+      g.Rstar = ri * rj / rs;
+      const double li = ri - 0.5 * g.overlap, lj = rj - 0.5 * g.overlap;  // branch lengths to contact point
+      g.vrel = vi - p.v[j] - (li * wi + lj * p.w[j]).cross(g.n);
+      const auto res = HertzMindlin::evaluate(g, pshear_[k], pp[p.mat[i] * nm + p.mat[j]], dt_);
+      pshear_[k] = res.shear;
+      pf_[k] = res.force;
+      pover_[k] = g.overlap;
+      pkn_[k] = res.kn_tangent;
+      pslide_[k] = res.sliding;
+      const Vec3 nxs = g.n.cross(res.shear);
+      pti_[k] = -li * nxs;
+      ptj_[k] = -lj * nxs;
+    }
+  }
+}
+
+void Simulation::wall_forces() {
+  const double dt_ = dt;
+  const size_t nm = materials.size();
+  std::vector<HertzMindlin::Params> wp(nm);
+  for (size_t a = 0; a < nm; ++a) wp[a] = wall_params((int)a);
+  for (int wl = 0; wl < 6; ++wl) {
+    const int a = wl / 2;
+    const double sgn = (wl % 2 == 0) ? 1.0 : -1.0;  // wall normal into the specimen
+    Vec3 nrm = Vec3::Zero();
+    nrm[a] = sgn;
+    Vec3 vw = Vec3::Zero();
+    vw[a] = wall_vel[wl];
+    const auto& cand = wc_[wl];
+#pragma omp parallel for schedule(static, 64)
+    for (size_t c = 0; c < cand.size(); ++c) {
+      const uint32_t k = cand[c];
+      const double gap = sgn * (p.x[k][a] - wall_pos[wl]);
+      const double U = p.r[k] - gap;
+      if (U <= 0) {
+        wfn_[wl][c] = 0;
+        wkn_[wl][c] = 0;
+        wover_[wl][c] = 0;
+        wf_[wl][c].setZero();
+        wt_[wl][c].setZero();
+        wall_shear[wl][k].setZero();
+        continue;
+      }
+      HertzMindlin::Geometry g;
+      g.n = nrm;
+      g.overlap = U;
+      g.Rstar = p.r[k];
+      const double l = p.r[k] - 0.5 * U;
+      g.vrel = p.v[k] - vw - (l * p.w[k]).cross(g.n);
+      const auto res = HertzMindlin::evaluate(g, wall_shear[wl][k], wp[p.mat[k]], dt_);
+      wall_shear[wl][k] = res.shear;
+      wf_[wl][c] = res.force;
+      wt_[wl][c] = -l * g.n.cross(res.shear);
+      wfn_[wl][c] = res.fn;
+      wkn_[wl][c] = res.kn_tangent;
+      wover_[wl][c] = U;
+    }
+    // Serial, fixed-order sums: bit-identical for any thread count.
+    double fsum = 0, ksum = 0;
+    for (size_t c = 0; c < cand.size(); ++c) {
+      fsum += wfn_[wl][c];
+      ksum += wkn_[wl][c];
+    }
+    wall_force[wl] = fsum;
+    wall_stiff[wl] = ksum;
+  }
+}
+
+void Simulation::compute_forces() {
+  if (need_rebuild_ || pstart_.size() != p.size() + 1) build_neighbours();
+  pair_forces();
+  wall_forces();
+  const size_t n = p.size();
+#pragma omp parallel for schedule(static, 256)
+  for (size_t k = 0; k < n; ++k) {
+    Vec3 F = Vec3::Zero(), T = Vec3::Zero();
+    for (uint32_t e = gstart_[k]; e < gstart_[k + 1]; ++e) {
+      const uint32_t ent = gent_[e], pk = ent >> 1;
+      if (ent & 1u) {
+        F -= pf_[pk];
+        T += ptj_[pk];
+      } else {
+        F += pf_[pk];
+        T += pti_[pk];
+      }
+    }
+    if (prm.gravity != 0) F[2] -= mass_[k] / prm.density_scale * prm.gravity;
+    p.f[k] = F;
+    p.t[k] = T;
+  }
+  for (int wl = 0; wl < 6; ++wl)
+    for (size_t c = 0; c < wc_[wl].size(); ++c) {
+      if (wfn_[wl][c] <= 0) continue;
+      p.f[wc_[wl][c]] += wf_[wl][c];
+      p.t[wc_[wl][c]] += wt_[wl][c];
+    }
+}
+
+static inline double sgn(double v) { return (v > 0) - (v < 0); }
+
+void Simulation::gather_and_integrate() {
+  const size_t n = p.size();
+  const double delta = prm.damping, h = dt;
+  double maxd2 = 0;
+#pragma omp parallel for schedule(static, 256) reduction(max : maxd2)
+  for (size_t k = 0; k < n; ++k) {
+    // Cundall local non-viscous damping, per degree of freedom: F_d = -delta |F| sign(v) (Cundall 1987),
+    // using the half-step velocity (PFC centred-difference scheme).
+    Vec3 F = p.f[k], T = p.t[k];
+    for (int c = 0; c < 3; ++c) {
+      F[c] -= delta * std::abs(F[c]) * sgn(p.v[k][c]);
+      T[c] -= delta * std::abs(T[c]) * sgn(p.w[k][c]);
+    }
+    p.v[k] += (h / mass_[k]) * F;
+    p.w[k] += (h / inertia_[k]) * T;
+    p.x[k] += h * p.v[k];
+    maxd2 = std::max(maxd2, (p.x[k] - x_build_[k]).squaredNorm());
+  }
+  if (maxd2 > 0.25 * skin_ * skin_) need_rebuild_ = true;
+}
+
+void Simulation::servo_and_move_walls() {
+  for (int a = 0; a < 3; ++a) {
+    const AxisControl& c = control[a];
+    double vin = 0;  // inward speed of each wall of this axis
+    if (c.mode == AxisControl::Mode::Strain) {
+      vin = 0.5 * c.rate * length(a);
+    } else if (c.mode == AxisControl::Mode::Stress) {
+      // PFC servo (model-parameters.md §6): v = g (sigma_target - sigma), g = alpha A / (k_c dt), with k_c the
+      // summed contact stiffness of the axis' two walls; the speed is capped.
+      const double vmax = 0.5 * (max_rate_override > 0 ? max_rate_override : prm.servo_max_rate) * length(a);
+      const double err = c.target - wall_stress(a);
+      const double kc = wall_stiff[2 * a] + wall_stiff[2 * a + 1];
+      vin = kc > 0 ? prm.servo_alpha * 2.0 * area(a) * err / (kc * dt) : (err > 0 ? vmax : -vmax);
+      vin = std::clamp(vin, -vmax, vmax);
+    }
+    wall_vel[2 * a] = vin;
+    wall_vel[2 * a + 1] = -vin;
+  }
+  for (int wl = 0; wl < 6; ++wl) {
+    wall_pos[wl] += wall_vel[wl] * dt;
+    if (std::abs(wall_pos[wl] - wall_build_[wl]) > 0.5 * skin_) need_rebuild_ = true;
+  }
+}
+
+void Simulation::step() {
+  compute_forces();
+  gather_and_integrate();
+  servo_and_move_walls();
+  ++step_count;
+  time += dt;
+  if (hook) hook->after_step(*this);
+}
+
+State Simulation::measure() const {
+  State s;
+  s.step = step_count;
+  s.time = time;
+  s.particles = p.size();
+  for (int a = 0; a < 3; ++a) {
+    s.stress[a] = wall_stress(a);
+    s.length[a] = length(a);
+    s.strain[a] = ref_length[a] > 0 ? (ref_length[a] - length(a)) / ref_length[a] : 0;
+  }
+  double vs = 0;
+  for (size_t k = 0; k < p.size(); ++k) vs += 4.0 / 3.0 * kPi * p.r[k] * p.r[k] * p.r[k];
+  s.porosity = 1.0 - vs / (s.length[0] * s.length[1] * s.length[2]);
+  std::vector<int> nc(p.size(), 0);
+  double fsum = 0;
+  for (size_t k = 0; k < pi_.size(); ++k) {
+    if (pover_[k] <= 0) continue;
+    ++s.contacts;
+    s.sliding += pslide_[k];
+    nc[pi_[k]]++;
+    nc[pj_[k]]++;
+    fsum += pf_[k].norm();
+  }
+  uint64_t wcount = 0;
+  for (int wl = 0; wl < 6; ++wl)
+    for (size_t c = 0; c < wc_[wl].size(); ++c)
+      if (wfn_[wl][c] > 0) {
+        ++wcount;
+        fsum += wf_[wl][c].norm();
+      }
+  const size_t n = p.size();
+  s.coordination = n ? 2.0 * s.contacts / n : 0;
+  uint64_t n0 = 0, n1 = 0;
+  for (int c : nc) n0 += (c == 0), n1 += (c == 1);
+  const double denom = double(n) - n0 - n1;
+  s.mech_coordination = denom > 0 ? (2.0 * s.contacts - n1) / denom : 0;
+  double fnet = 0, ke = 0;
+  for (size_t k = 0; k < n; ++k) {
+    fnet += p.f[k].norm();
+    ke += 0.5 * mass_[k] * p.v[k].squaredNorm() + 0.5 * inertia_[k] * p.w[k].squaredNorm();
+  }
+  const uint64_t nct = s.contacts + wcount;
+  s.ufr = (nct > 0 && fsum > 0) ? (fnet / n) / (fsum / nct) : 1.0;
+  s.kinetic = ke;
+  return s;
+}
+
+StageResult Simulation::run_stage(const Stage& st, const std::function<void(const Simulation&, const State&)>& on_check) {
+  StageResult r;
+  std::array<double, 3> start{};
+  for (int a = 0; a < 3; ++a) start[a] = st.axis[a].start >= 0 ? st.axis[a].start : wall_stress(a);
+  std::array<double, 3> L0{};
+  for (int a = 0; a < 3; ++a) L0[a] = length(a);
+  friction_override = st.friction_override;
+  max_rate_override = st.max_rate;
+  control = st.axis;
+  const uint64_t check = std::max<uint64_t>(1, st.check_interval);
+  for (uint64_t k = 0; k < st.max_steps; ++k) {
+    const double lam = st.ramp_steps > 0 ? std::min(1.0, double(k + 1) / double(st.ramp_steps)) : 1.0;
+    for (int a = 0; a < 3; ++a)
+      if (st.axis[a].mode == AxisControl::Mode::Stress) control[a].target = start[a] + lam * (st.axis[a].target - start[a]);
+    step();
+    ++r.steps;
+    if ((k + 1) % check != 0) continue;
+    const State s = measure();
+    if (on_check) on_check(*this, s);
+    if (k + 1 < st.min_steps || lam < 1.0) continue;
+    bool ok = s.ufr < st.ufr_tol;
+    bool strain_done = st.strain_target <= 0;
+    for (int a = 0; a < 3; ++a) {
+      if (st.axis[a].mode == AxisControl::Mode::Stress) {
+        const double t = st.axis[a].target;
+        const double scale = std::max(std::abs(t), 1e-3 * std::max(1.0, std::abs(s.mean_stress())));
+        ok = ok && std::abs(s.stress[a] - t) / scale < st.stress_tol;
+      } else if (st.axis[a].mode == AxisControl::Mode::Strain && st.strain_target > 0) {
+        if (std::abs((L0[a] - length(a)) / L0[a]) >= st.strain_target) strain_done = true;
+      }
+    }
+    if (st.strain_target > 0 && strain_done) {
+      r.converged = true;
+      r.reason = "strain target reached";
+      break;
+    }
+    if (st.strain_target <= 0 && ok) {
+      r.converged = true;
+      r.reason = "stress and unbalanced-force criteria met";
+      break;
+    }
+  }
+  if (!r.converged) r.reason = "max_steps reached";
+  friction_override = -1;
+  max_rate_override = -1;
+  for (int a = 0; a < 3; ++a) control[a] = AxisControl{};  // walls stop between stages
+  wall_vel.fill(0);
+  return r;
+}
+
+}  // namespace cp

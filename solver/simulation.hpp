@@ -1,0 +1,193 @@
+// The DEM solver: spheres between six rigid planar walls, Hertz–Mindlin contacts, Cundall local damping,
+// per-axis strain or servo (stress) control. The model is data: particles, materials, solver parameters and
+// a boundary program (stages) are values handed to Simulation; the three probe models (reference,
+// non-crushable, elastic) are the same solver given a different ModelMode.
+#pragma once
+#include <array>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "solver/contact/hertz_mindlin.hpp"
+#include "solver/material.hpp"
+#include "solver/particles.hpp"
+#include "solver/types.hpp"
+
+namespace cp {
+
+enum class ModelMode { Reference, NonCrushable, Elastic };
+const char* to_string(ModelMode m);
+ModelMode model_mode_from_string(const std::string& s);  // throws InputError
+
+struct SolverParams {
+  double damping = 0.6;          // Cundall local damping coefficient delta (paper §4.5)
+  double dt_safety = 0.2;        // dt = dt_safety * Rayleigh time of the smallest grain
+  double density_scale = 1.0;    // mass scaling factor (quasi-static speed-up); written into every output
+  double skin = 0.0;             // Verlet skin [m]; 0 means 0.1 * smallest diameter
+  int threads = 1;               // OpenMP threads (results are bit-identical for any value)
+  uint64_t seed = 12345;         // seed of every counter-based random stream
+  double servo_alpha = 0.5;      // PFC servo relaxation factor (model-parameters.md §6)
+  double servo_max_rate = 20.0;  // cap of the servo wall speed, as a strain rate [1/s]
+  double gravity = 0.0;          // weightless grains by default (paper §4.1); g along -z [m/s2]
+  ModelMode mode = ModelMode::Reference;
+  double elastic_mu = 1e20;      // friction used by the elastic model: sliding cannot occur
+};
+
+// Control of one axis (both walls move symmetrically). Compression positive.
+struct AxisControl {
+  enum class Mode { Fixed, Strain, Stress };
+  Mode mode = Mode::Fixed;
+  double rate = 0.0;       // Strain: axial strain rate [1/s], compression positive
+  double target = 0.0;     // Stress: target normal stress at the end of the ramp [Pa]
+  double start = -1.0;     // Stress: ramp start [Pa]; < 0 means "the stress when the stage starts"
+};
+
+struct Stage {
+  std::string name = "stage";
+  std::array<AxisControl, 3> axis;
+  uint64_t ramp_steps = 0;       // stress targets ramp linearly from start to target over this many steps
+  uint64_t min_steps = 0;
+  uint64_t max_steps = 1000000;
+  double stress_tol = 0.01;      // relative stress error |s - s_t| / s_t on stress axes
+  double ufr_tol = 1e-3;         // unbalanced force ratio
+  double strain_target = 0.0;    // Strain axes: stop when |axial strain of this stage| reaches it (0: off)
+  double friction_override = -1; // >= 0: grain friction during this stage only (e.g. 0 for dense packing)
+  double max_rate = -1;          // > 0: servo speed cap of this stage [1/s] (else SolverParams::servo_max_rate)
+  uint64_t check_interval = 100; // steps between completion checks / history rows
+};
+
+struct StageResult {
+  bool converged = false;
+  uint64_t steps = 0;
+  std::string reason;
+};
+
+// A snapshot of the macroscopic state (what the history file records).
+// A hook run at the end of every step (after integration), with the forces of that step still available
+// through for_each_contact / for_each_wall_contact. Grain crushing is such a hook: it may add and remove grains
+// and must then call Simulation::mark_topology_changed(). Hooks with state must checkpoint it themselves.
+class Simulation;
+struct StepHook {
+  virtual ~StepHook() = default;
+  virtual void after_step(Simulation& sim) = 0;
+};
+
+struct State {
+  uint64_t step = 0;
+  double time = 0;
+  std::array<double, 3> stress{};   // wall stresses [Pa], compression positive
+  std::array<double, 3> strain{};   // strains from the reference lengths, compression positive
+  std::array<double, 3> length{};   // specimen size
+  double porosity = 0, coordination = 0, mech_coordination = 0, ufr = 0, kinetic = 0;
+  uint64_t contacts = 0, sliding = 0, particles = 0;
+  double mean_stress() const { return (stress[0] + stress[1] + stress[2]) / 3.0; }
+};
+
+class Simulation {
+ public:
+  Particles p;
+  std::vector<Material> materials{Material{}};
+  WallMaterial wall_material;
+  SolverParams prm;
+
+  // Walls: index 2*axis + side (side 0 = low wall, normal +axis; side 1 = high wall, normal -axis).
+  std::array<double, 6> wall_pos{};
+  std::array<double, 6> wall_vel{};
+  std::array<double, 6> wall_force{};   // normal force pushed by the grains onto each wall [N] (>= 0)
+  std::array<double, 6> wall_stiff{};   // summed tangent normal stiffness of each wall's contacts [N/m]
+  std::array<double, 3> ref_length{};   // strain reference lengths
+  std::array<AxisControl, 3> control{};
+  double friction_override = -1;
+  double max_rate_override = -1;
+
+  StepHook* hook = nullptr;  // not owned; e.g. the crushing model (inactive unless prm.mode == Reference)
+
+  uint64_t step_count = 0;
+  double time = 0;
+  double dt = 0;
+  uint64_t next_id = 0;
+
+  // Initialise after particles/walls are set: masses, time step, neighbour lists (keeps stored histories).
+  void init();
+  void set_threads(int n);
+  // Recompute the time step (Rayleigh estimate of the smallest grain); call when the smallest grain changes.
+  void update_time_step();
+  double rayleigh_time() const;
+
+  void step();
+  // Evaluate forces on the current state without integrating (frozen-state comparisons).
+  void compute_forces();
+  StageResult run_stage(const Stage& s, const std::function<void(const Simulation&, const State&)>& on_check = {});
+  State measure() const;
+  void reset_reference_lengths();
+  double length(int axis) const { return wall_pos[2 * axis + 1] - wall_pos[2 * axis]; }
+  double area(int axis) const { return length((axis + 1) % 3) * length((axis + 2) % 3); }
+  double wall_stress(int axis) const { return 0.5 * (wall_force[2 * axis] + wall_force[2 * axis + 1]) / area(axis); }
+
+  // Contact histories keyed by the pair's ids (id_lo < id_hi): the shear force on the lower-id grain.
+  struct PairHistory { uint64_t id_lo, id_hi; Vec3 shear; };
+  std::vector<PairHistory> export_pair_histories() const;   // pairs with nonzero shear, sorted by ids
+  void import_pair_histories(const std::vector<PairHistory>& h);   // before init() or rebuild
+  std::array<std::vector<Vec3>, 6> wall_shear;                      // per wall, per particle index
+
+  // Particle topology changed (crushing): neighbour lists are rebuilt on the next force evaluation and
+  // histories transferred by id.
+  void mark_topology_changed() { topology_changed_ = true; need_rebuild_ = true; }
+
+  // Neighbour-list statistics (benchmarks).
+  size_t neighbour_pairs() const { return pi_.size(); }
+  uint64_t rebuilds() const { return rebuilds_; }
+
+  // Contact loop access for post-processing (crushing check, stats): visit pairs currently in contact.
+  struct ContactView { size_t i, j; Vec3 force; double overlap; };
+  template <class F> void for_each_contact(F&& fn) const {
+    for (size_t k = 0; k < pi_.size(); ++k)
+      if (pover_[k] > 0) fn(ContactView{pi_[k], pj_[k], pf_[k], pover_[k]});
+  }
+  // Wall contacts of the last force evaluation: (particle index, wall, normal force, overlap).
+  struct WallContactView { size_t i; int wall; double fn; double overlap; };
+  template <class F> void for_each_wall_contact(F&& fn) const {
+    for (int wl = 0; wl < 6; ++wl)
+      for (size_t c = 0; c < wc_[wl].size(); ++c)
+        if (wfn_[wl][c] > 0) fn(WallContactView{wc_[wl][c], wl, wfn_[wl][c], wover_[wl][c]});
+  }
+
+  double effective_mu(int mat) const;
+  double mass(size_t k) const { return mass_[k]; }
+  double inertia(size_t k) const { return inertia_[k]; }
+  double skin() const { return skin_; }
+  HertzMindlin::Params wall_params(int mat) const;
+
+ private:
+  void build_neighbours();
+  void pair_forces();
+  void wall_forces();
+  void gather_and_integrate();
+  void servo_and_move_walls();
+  bool need_rebuild_ = true;
+  bool topology_changed_ = true;
+  uint64_t rebuilds_ = 0;
+
+  std::vector<double> mass_, inertia_;
+  std::vector<Vec3> x_build_;
+  std::array<double, 6> wall_build_{};
+  double skin_ = 0;
+  // Half neighbour list (owner = lower id), CSR by owner index; per-owner sorted by partner id.
+  std::vector<uint32_t> pstart_, pi_, pj_;
+  std::vector<Vec3> pshear_, pf_, pti_, ptj_;
+  std::vector<double> pover_;
+  std::vector<unsigned char> pslide_;
+  std::vector<double> pkn_;
+  // Gather lists: for particle k, entries (pair index << 1 | is_partner), sorted by partner id.
+  std::vector<uint32_t> gstart_, gent_;
+  // Wall candidate lists and last wall contact data.
+  std::array<std::vector<uint32_t>, 6> wc_;
+  std::array<std::vector<Vec3>, 6> wf_, wt_;
+  std::array<std::vector<double>, 6> wfn_, wkn_, wover_;
+  // Pending histories to import on the next build (restart / topology change).
+  std::vector<PairHistory> pending_;
+  bool have_pending_ = false;
+  std::vector<uint64_t> build_ids_;  // ids at the last build (to detect reordering)
+};
+
+}  // namespace cp

@@ -1,0 +1,41 @@
+// Specimen generation: a grading (tabulated GSD), random non-overlapping placement in a loose cubic box,
+// then isotropic servo compaction to a target confinement (see Simulation stages).
+#pragma once
+#include <string>
+#include <vector>
+
+#include "solver/simulation.hpp"
+
+namespace cp {
+
+// Grain size distribution: diameters [m] ascending, cumulative mass fraction passing in [0, 1].
+struct Grading {
+  std::vector<double> d;
+  std::vector<double> passing;
+  void validate() const;  // throws InputError
+  // Fontainebleau-like default (paper §4.1: 0.1–0.4 mm; d50 ~ 0.2 mm, narrow: lammps-notes.md, Specimens).
+  static Grading fontainebleau();
+};
+
+struct SpecimenSpec {
+  std::string preset = "small";  // tiny | small | mid | large | custom
+  size_t n_grains = 4389;        // Table 2 N0 of the small sample
+  Grading grading = Grading::fontainebleau();
+  double initial_solid_fraction = 0.35;  // loose placement box
+  uint64_t seed = 12345;
+};
+
+// Paper Table 2 initial counts: small 4389, mid 10397, large 35083; tiny (tests) 300.
+size_t preset_grains(const std::string& preset);  // throws InputError
+
+// Draw n diameters from the grading (number distribution derived from the mass grading; log-uniform within
+// each tabulated interval), deterministic in the seed.
+std::vector<double> draw_diameters(const Grading& g, size_t n, uint64_t seed);
+
+// Place grains at random without overlap in a cube sized for the initial solid fraction; walls at the cube faces.
+void generate_specimen(Simulation& sim, const SpecimenSpec& spec);
+
+// The isotropic compaction stage used to confine a specimen (servo on all three axes).
+Stage isotropic_stage(double pressure, double friction_during, uint64_t max_steps);
+
+}  // namespace cp

@@ -1,0 +1,16 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# crushprobe_test(<name> <label>): tests/<name>.cpp -> one GoogleTest executable, every test labelled.
+# Labels: unit (fast, default), integration (default, seconds), lammps (against LAMMPS; cheap ones default),
+# long (not in the default suite: run with ctest -L long).
+function(crushprobe_test name label)
+  add_executable(${name} ${name}.cpp)
+  target_link_libraries(${name} PRIVATE crushprobe_core GTest::gtest GTest::gtest_main ${ARGN})
+  gtest_discover_tests(${name} PROPERTIES LABELS ${label} DISCOVERY_TIMEOUT 60)
+endfunction()
+
+crushprobe_test(test_hertz_mindlin unit)
+crushprobe_test(test_collisions unit)
+crushprobe_test(test_invariance integration)
+crushprobe_test(test_servo integration)
