@@ -1,0 +1,80 @@
+// Invariances the solver guarantees by construction: memory order, thread count (bit-identical), and the
+// antisymmetry of pair forces (Newton's third law: total contact force of an isolated packing is zero).
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <numeric>
+
+#include "tests/test_util.hpp"
+
+using namespace cp;
+
+TEST(Invariance, PermutingMemoryOrderChangesNothing) {
+  Simulation a = cp::testing::confined_specimen(300, 1e6, 11);
+  // Same state, particles stored in reverse order.
+  Simulation b = a;
+  const size_t n = a.p.size();
+  std::vector<size_t> perm(n);
+  std::iota(perm.begin(), perm.end(), 0);
+  std::reverse(perm.begin(), perm.end());
+  const auto hist = a.export_pair_histories();
+  Particles q;
+  for (size_t k : perm) {
+    const size_t o = q.add(a.p.id[k], a.p.x[k], a.p.r[k], a.p.mat[k]);
+    q.v[o] = a.p.v[k];
+    q.w[o] = a.p.w[k];
+  }
+  b.p = q;
+  b.import_pair_histories(hist);
+  for (auto& ws : b.wall_shear) ws.assign(n, Vec3::Zero());
+  for (int wl = 0; wl < 6; ++wl)
+    for (size_t k = 0; k < n; ++k) b.wall_shear[wl][n - 1 - k] = a.wall_shear[wl][k];
+  b.init();
+  a.import_pair_histories(hist);
+  a.init();
+  for (int s = 0; s < 300; ++s) {
+    a.step();
+    b.step();
+  }
+  for (size_t k = 0; k < n; ++k) {
+    const size_t kb = n - 1 - k;
+    ASSERT_EQ(a.p.id[k], b.p.id[kb]);
+    for (int c = 0; c < 3; ++c) {
+      EXPECT_EQ(a.p.x[k][c], b.p.x[kb][c]);  // bit-identical: summation order is fixed by ids
+      EXPECT_EQ(a.p.w[k][c], b.p.w[kb][c]);
+    }
+  }
+}
+
+TEST(Invariance, OneAndTwoThreadsBitIdentical) {
+  Simulation base = cp::testing::confined_specimen(300, 1e6, 12);
+  Simulation a = base, b = base;
+  a.set_threads(1);
+  b.set_threads(2);
+  Stage st;
+  st.axis[2].mode = AxisControl::Mode::Stress;
+  st.axis[2].target = 1.5e6;
+  st.ramp_steps = 500;
+  st.max_steps = 1500;
+  st.min_steps = 1500;
+  a.run_stage(st);
+  b.run_stage(st);
+  for (size_t k = 0; k < a.p.size(); ++k)
+    for (int c = 0; c < 3; ++c) {
+      ASSERT_EQ(a.p.x[k][c], b.p.x[k][c]);
+      ASSERT_EQ(a.p.v[k][c], b.p.v[k][c]);
+    }
+  for (int w = 0; w < 6; ++w) EXPECT_EQ(a.wall_pos[w], b.wall_pos[w]);
+}
+
+TEST(Invariance, ContactForcesSumToWallForces) {
+  Simulation s = cp::testing::confined_specimen(300, 1e6, 13);
+  s.compute_forces();
+  // Newton's third law: the grains' net force is the sum of the wall reactions (pair forces cancel).
+  Vec3 net = Vec3::Zero();
+  for (size_t k = 0; k < s.p.size(); ++k) net += s.p.f[k];
+  Vec3 walls = Vec3::Zero();
+  for (int a = 0; a < 3; ++a) walls[a] = s.wall_force[2 * a] - s.wall_force[2 * a + 1];
+  const double scale = s.wall_force[4];
+  for (int c = 0; c < 3; ++c) EXPECT_NEAR(net[c], walls[c], 1e-9 * scale);  // round-off of ~1e3 terms
+}
