@@ -14,3 +14,11 @@ crushprobe_test(test_hertz_mindlin unit)
 crushprobe_test(test_collisions unit)
 crushprobe_test(test_invariance integration)
 crushprobe_test(test_servo integration)
+
+# Comparisons with LAMMPS (Debian liblammps, 29 Sep 2021) run in-process: label lammps.
+if(CRUSHPROBE_LAMMPS)
+  find_package(LAMMPS QUIET)
+  if(LAMMPS_FOUND)
+    crushprobe_test(test_lammps_frozen lammps LAMMPS::lammps)
+  endif()
+endif()
