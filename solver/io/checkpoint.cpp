@@ -1,0 +1,387 @@
+#include "solver/io/checkpoint.hpp"
+
+#include <algorithm>
+#include <ctime>
+#include <unordered_map>
+
+#include <fmt/format.h>
+
+#include "solver/io/io_util.hpp"
+
+namespace cp {
+
+namespace {
+
+using io::H5;
+
+// Layout (all doubles IEEE 64-bit LE; counters uint64; indices int32):
+//   /            attrs format, format_version, crushprobe_version, date, command, density_scale
+//   /provenance  attrs: the caller's entries
+//   /particles   id, x(n,3), v, w, f, t, r, mat, strength, gen
+//   /materials   name, G, nu, mu, density;  attrs of /wall_material: G, nu, mu
+//   /solver      attrs: every SolverParams field (mode as its name)
+//   /state       wall_pos, wall_vel, wall_force, wall_stiff, ref_length, control_mode (names),
+//                control_rate, control_target, control_start; attrs friction_override, max_rate_override,
+//                step_count, time, dt, next_id
+//   /contacts    pair_id_lo, pair_id_hi, pair_shear(m,3); wall_id, wall_index, wall_shear(k,3)
+//   /extra       the caller's named double arrays
+constexpr const char* kFormat = "crushprobe-checkpoint";
+constexpr uint64_t kFormatVersion = 1;
+
+const char* axis_mode_name(AxisControl::Mode m) {
+  switch (m) {
+    case AxisControl::Mode::Fixed: return "fixed";
+    case AxisControl::Mode::Strain: return "strain";
+    case AxisControl::Mode::Stress: return "stress";
+  }
+  return "?";
+}
+
+AxisControl::Mode axis_mode_from(const std::string& s) {
+  if (s == "fixed") return AxisControl::Mode::Fixed;
+  if (s == "strain") return AxisControl::Mode::Strain;
+  if (s == "stress") return AxisControl::Mode::Stress;
+  throw std::runtime_error("unknown control mode '" + s + "'");
+}
+
+std::string utc_now() {
+  const std::time_t t = std::time(nullptr);
+  std::tm tm{};
+  gmtime_r(&t, &tm);
+  char buf[32];
+  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", &tm);
+  return buf;
+}
+
+template <size_t N> void write_fixed(hid_t loc, const std::string& name, const std::array<double, N>& a) {
+  io::write_array(loc, name, a.data(), N);
+}
+template <size_t N> void read_fixed(hid_t loc, const std::string& name, std::array<double, N>& a) {
+  const std::vector<double> v = io::read_array<double>(loc, name);
+  if (v.size() != N) throw std::runtime_error("dataset " + name + " must have " + std::to_string(N) + " entries");
+  std::copy(v.begin(), v.end(), a.begin());
+}
+
+void write_all(hid_t f, const Simulation& sim, const std::map<std::string, std::string>& provenance,
+               const std::vector<std::pair<std::string, std::vector<double>>>& extra) {
+  io::set_attr(f, "format", kFormat);
+  io::set_attr(f, "format_version", kFormatVersion);
+  io::set_attr(f, "crushprobe_version", CRUSHPROBE_VERSION);
+  io::set_attr(f, "date", utc_now());
+  const auto cmd = provenance.find("command");
+  io::set_attr(f, "command", cmd == provenance.end() ? std::string() : cmd->second);
+  // Stated at the root as well as in /solver: every output names the mass scaling it was made with.
+  io::set_attr(f, "density_scale", sim.prm.density_scale);
+  {
+    H5 g = io::group_create(f, "provenance");
+    for (const auto& [k, v] : provenance) io::set_attr(g, k, v);
+  }
+  {
+    const Particles& p = sim.p;
+    H5 g = io::group_create(f, "particles");
+    io::write_array(g, "id", p.id);
+    io::write_vec3(g, "x", p.x);
+    io::write_vec3(g, "v", p.v);
+    io::write_vec3(g, "w", p.w);
+    io::write_vec3(g, "f", p.f);
+    io::write_vec3(g, "t", p.t);
+    io::write_array(g, "r", p.r);
+    io::write_array(g, "mat", p.mat);
+    io::write_array(g, "strength", p.strength);
+    io::write_array(g, "gen", p.gen);
+  }
+  {
+    H5 g = io::group_create(f, "materials");
+    std::vector<std::string> name;
+    std::vector<double> G, nu, mu, rho;
+    for (const Material& m : sim.materials) {
+      name.push_back(m.name);
+      G.push_back(m.G);
+      nu.push_back(m.nu);
+      mu.push_back(m.mu);
+      rho.push_back(m.density);
+    }
+    io::write_strings(g, "name", name);
+    io::write_array(g, "G", G);
+    io::write_array(g, "nu", nu);
+    io::write_array(g, "mu", mu);
+    io::write_array(g, "density", rho);
+  }
+  {
+    H5 g = io::group_create(f, "wall_material");
+    io::set_attr(g, "G", sim.wall_material.G);
+    io::set_attr(g, "nu", sim.wall_material.nu);
+    io::set_attr(g, "mu", sim.wall_material.mu);
+  }
+  {
+    const SolverParams& s = sim.prm;
+    H5 g = io::group_create(f, "solver");
+    io::set_attr(g, "damping", s.damping);
+    io::set_attr(g, "dt_safety", s.dt_safety);
+    io::set_attr(g, "density_scale", s.density_scale);
+    io::set_attr(g, "skin", s.skin);
+    io::set_attr(g, "threads", (int32_t)s.threads);
+    io::set_attr(g, "seed", s.seed);
+    io::set_attr(g, "servo_alpha", s.servo_alpha);
+    io::set_attr(g, "servo_max_rate", s.servo_max_rate);
+    io::set_attr(g, "gravity", s.gravity);
+    io::set_attr(g, "mode", to_string(s.mode));
+    io::set_attr(g, "elastic_mu", s.elastic_mu);
+  }
+  {
+    H5 g = io::group_create(f, "state");
+    write_fixed(g, "wall_pos", sim.wall_pos);
+    write_fixed(g, "wall_vel", sim.wall_vel);
+    write_fixed(g, "wall_force", sim.wall_force);
+    write_fixed(g, "wall_stiff", sim.wall_stiff);
+    write_fixed(g, "ref_length", sim.ref_length);
+    std::vector<std::string> mode;
+    std::array<double, 3> rate, target, start;
+    for (int a = 0; a < 3; ++a) {
+      mode.push_back(axis_mode_name(sim.control[a].mode));
+      rate[a] = sim.control[a].rate;
+      target[a] = sim.control[a].target;
+      start[a] = sim.control[a].start;
+    }
+    io::write_strings(g, "control_mode", mode);
+    write_fixed(g, "control_rate", rate);
+    write_fixed(g, "control_target", target);
+    write_fixed(g, "control_start", start);
+    io::set_attr(g, "friction_override", sim.friction_override);
+    io::set_attr(g, "max_rate_override", sim.max_rate_override);
+    io::set_attr(g, "step_count", sim.step_count);
+    io::set_attr(g, "time", sim.time);
+    io::set_attr(g, "dt", sim.dt);
+    io::set_attr(g, "next_id", sim.next_id);
+  }
+  {
+    H5 g = io::group_create(f, "contacts");
+    const auto hist = sim.export_pair_histories();
+    std::vector<uint64_t> lo, hi;
+    std::vector<Vec3> sh;
+    for (const auto& h : hist) {
+      lo.push_back(h.id_lo);
+      hi.push_back(h.id_hi);
+      sh.push_back(h.shear);
+    }
+    io::write_array(g, "pair_id_lo", lo);
+    io::write_array(g, "pair_id_hi", hi);
+    io::write_vec3(g, "pair_shear", sh);
+    // Wall histories are indexed by particle position in memory; store them by id so that they do not
+    // depend on the particle order, and only the nonzero ones (a few percent of grains touch a wall).
+    std::vector<uint64_t> wid;
+    std::vector<int32_t> wall;
+    std::vector<Vec3> wsh;
+    for (int wl = 0; wl < 6; ++wl)
+      for (size_t k = 0; k < sim.wall_shear[wl].size() && k < sim.p.size(); ++k)
+        if (sim.wall_shear[wl][k].squaredNorm() != 0.0) {
+          wid.push_back(sim.p.id[k]);
+          wall.push_back(wl);
+          wsh.push_back(sim.wall_shear[wl][k]);
+        }
+    io::write_array(g, "wall_id", wid);
+    io::write_array(g, "wall_index", wall);
+    io::write_vec3(g, "wall_shear", wsh);
+  }
+  {
+    H5 g = io::group_create(f, "extra");
+    for (const auto& [name, values] : extra) {
+      if (name.empty() || name.find('/') != std::string::npos || name == ".")
+        throw std::runtime_error("invalid extra array name '" + name + "'");
+      io::write_array(g, name, values);
+    }
+  }
+}
+
+H5 open_checkpoint(const std::string& path) {
+  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+  if (H5Fis_hdf5(path.c_str()) <= 0) {
+    errno = 0;
+    std::FILE* f = std::fopen(path.c_str(), "rb");
+    if (!f) throw std::runtime_error(io::errno_text(errno));
+    std::fclose(f);
+    throw std::runtime_error("not an HDF5 file");
+  }
+  H5 f(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose, "cannot open HDF5 file");
+  if (H5Aexists(f, "format") <= 0 || io::get_attr_string(f, "format") != kFormat) throw std::runtime_error("not a crushprobe checkpoint");
+  const uint64_t v = io::get_attr<uint64_t>(f, "format_version");
+  if (v > kFormatVersion) throw std::runtime_error(fmt::format("format version {} is newer than this build reads ({})", v, kFormatVersion));
+  return f;
+}
+
+void read_all(hid_t f, Simulation& sim) {
+  {
+    H5 g = io::group_open(f, "particles");
+    Particles& p = sim.p;
+    p.id = io::read_array<uint64_t>(g, "id");
+    const size_t n = p.id.size();
+    p.x = io::read_vec3(g, "x");
+    p.v = io::read_vec3(g, "v");
+    p.w = io::read_vec3(g, "w");
+    p.f = io::read_vec3(g, "f");
+    p.t = io::read_vec3(g, "t");
+    p.r = io::read_array<double>(g, "r");
+    p.mat = io::read_array<int32_t>(g, "mat");
+    p.strength = io::read_array<double>(g, "strength");
+    p.gen = io::read_array<int32_t>(g, "gen");
+    for (size_t m : {p.x.size(), p.v.size(), p.w.size(), p.f.size(), p.t.size(), p.r.size(), p.mat.size(),
+                     p.strength.size(), p.gen.size()})
+      if (m != n) throw std::runtime_error("particle arrays have different lengths");
+  }
+  {
+    H5 g = io::group_open(f, "materials");
+    const auto name = io::read_strings(g, "name");
+    const auto G = io::read_array<double>(g, "G"), nu = io::read_array<double>(g, "nu"),
+               mu = io::read_array<double>(g, "mu"), rho = io::read_array<double>(g, "density");
+    const size_t nm = name.size();
+    if (nm == 0 || G.size() != nm || nu.size() != nm || mu.size() != nm || rho.size() != nm)
+      throw std::runtime_error("material arrays are empty or of different lengths");
+    sim.materials.assign(nm, Material{});
+    for (size_t k = 0; k < nm; ++k) sim.materials[k] = Material{name[k], G[k], nu[k], mu[k], rho[k]};
+    for (int32_t m : sim.p.mat)
+      if (m < 0 || (size_t)m >= nm) throw std::runtime_error("particle material index out of range");
+  }
+  {
+    H5 g = io::group_open(f, "wall_material");
+    sim.wall_material.G = io::get_attr<double>(g, "G");
+    sim.wall_material.nu = io::get_attr<double>(g, "nu");
+    sim.wall_material.mu = io::get_attr<double>(g, "mu");
+  }
+  {
+    H5 g = io::group_open(f, "solver");
+    SolverParams& s = sim.prm;
+    s.damping = io::get_attr<double>(g, "damping");
+    s.dt_safety = io::get_attr<double>(g, "dt_safety");
+    s.density_scale = io::get_attr<double>(g, "density_scale");
+    s.skin = io::get_attr<double>(g, "skin");
+    s.threads = io::get_attr<int32_t>(g, "threads");
+    s.seed = io::get_attr<uint64_t>(g, "seed");
+    s.servo_alpha = io::get_attr<double>(g, "servo_alpha");
+    s.servo_max_rate = io::get_attr<double>(g, "servo_max_rate");
+    s.gravity = io::get_attr<double>(g, "gravity");
+    s.mode = model_mode_from_string(io::get_attr_string(g, "mode"));
+    s.elastic_mu = io::get_attr<double>(g, "elastic_mu");
+  }
+  {
+    H5 g = io::group_open(f, "state");
+    read_fixed(g, "wall_pos", sim.wall_pos);
+    read_fixed(g, "wall_vel", sim.wall_vel);
+    read_fixed(g, "wall_force", sim.wall_force);
+    read_fixed(g, "wall_stiff", sim.wall_stiff);
+    read_fixed(g, "ref_length", sim.ref_length);
+    const auto mode = io::read_strings(g, "control_mode");
+    if (mode.size() != 3) throw std::runtime_error("control_mode must have 3 entries");
+    std::array<double, 3> rate, target, start;
+    read_fixed(g, "control_rate", rate);
+    read_fixed(g, "control_target", target);
+    read_fixed(g, "control_start", start);
+    for (int a = 0; a < 3; ++a) sim.control[a] = AxisControl{axis_mode_from(mode[a]), rate[a], target[a], start[a]};
+    sim.friction_override = io::get_attr<double>(g, "friction_override");
+    sim.max_rate_override = io::get_attr<double>(g, "max_rate_override");
+    sim.step_count = io::get_attr<uint64_t>(g, "step_count");
+    sim.time = io::get_attr<double>(g, "time");
+    sim.dt = io::get_attr<double>(g, "dt");
+    sim.next_id = io::get_attr<uint64_t>(g, "next_id");
+  }
+  {
+    H5 g = io::group_open(f, "contacts");
+    const auto lo = io::read_array<uint64_t>(g, "pair_id_lo"), hi = io::read_array<uint64_t>(g, "pair_id_hi");
+    const auto sh = io::read_vec3(g, "pair_shear");
+    if (hi.size() != lo.size() || sh.size() != lo.size()) throw std::runtime_error("pair history arrays have different lengths");
+    std::vector<Simulation::PairHistory> hist(lo.size());
+    for (size_t k = 0; k < lo.size(); ++k) hist[k] = {lo[k], hi[k], sh[k]};
+    sim.import_pair_histories(hist);
+
+    const auto wid = io::read_array<uint64_t>(g, "wall_id");
+    const auto wall = io::read_array<int32_t>(g, "wall_index");
+    const auto wsh = io::read_vec3(g, "wall_shear");
+    if (wall.size() != wid.size() || wsh.size() != wid.size()) throw std::runtime_error("wall history arrays have different lengths");
+    std::unordered_map<uint64_t, size_t> index;
+    for (size_t k = 0; k < sim.p.size(); ++k)
+      if (!index.emplace(sim.p.id[k], k).second) throw std::runtime_error(fmt::format("duplicate particle id {}", sim.p.id[k]));
+    for (auto& ws : sim.wall_shear) ws.assign(sim.p.size(), Vec3::Zero());
+    for (size_t k = 0; k < wid.size(); ++k) {
+      const auto it = index.find(wid[k]);
+      if (it == index.end() || wall[k] < 0 || wall[k] > 5)
+        throw std::runtime_error(fmt::format("wall history row {} names an unknown particle or wall", k));
+      sim.wall_shear[wall[k]][it->second] = wsh[k];
+    }
+  }
+}
+
+[[noreturn]] void read_error(const std::string& path, const std::string& what) {
+  throw InputError(path + ": cannot read checkpoint: " + what);
+}
+
+herr_t collect_attr(hid_t loc, const char* name, const H5A_info_t*, void* data) {
+  auto& out = *static_cast<std::map<std::string, std::string>*>(data);
+  try {
+    out[name] = io::get_attr_string(loc, name);
+  } catch (const std::exception&) {
+    return -1;
+  }
+  return 0;
+}
+
+}  // namespace
+
+void write_checkpoint(const Simulation& sim, const std::string& path, const std::map<std::string, std::string>& provenance,
+                      const std::vector<std::pair<std::string, std::vector<double>>>& extra) {
+  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+  const std::string tmp = io::tmp_path(path);
+  bool created = false;
+  try {
+    errno = 0;
+    H5 f(H5Fcreate(tmp.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), H5Fclose,
+         "cannot create " + tmp + ": " + io::errno_text(errno));
+    created = true;
+    write_all(f, sim, provenance, extra);
+    f.close("cannot close " + tmp);
+    io::commit_tmp(tmp, path);
+  } catch (const std::exception& e) {
+    if (created) std::remove(tmp.c_str());
+    throw InputError(path + ": cannot write checkpoint: " + e.what());
+  }
+}
+
+void read_checkpoint(Simulation& sim, const std::string& path) {
+  // A fresh Simulation: the target's internal neighbour data and histories must not leak into the restart,
+  // and a failure anywhere leaves the caller's Simulation as it was.
+  Simulation fresh;
+  try {
+    H5 f = open_checkpoint(path);
+    read_all(f, fresh);
+  } catch (const std::exception& e) {
+    read_error(path, e.what());
+  }
+  fresh.hook = sim.hook;
+  sim = std::move(fresh);
+}
+
+std::vector<double> read_checkpoint_extra(const std::string& path, const std::string& name) {
+  try {
+    H5 f = open_checkpoint(path);
+    H5 g = io::group_open(f, "extra");
+    if (!io::exists(g, name)) throw std::runtime_error("no extra array '" + name + "'");
+    return io::read_array<double>(g, name);
+  } catch (const std::exception& e) {
+    read_error(path, e.what());
+  }
+}
+
+std::map<std::string, std::string> read_checkpoint_provenance(const std::string& path) {
+  try {
+    H5 f = open_checkpoint(path);
+    std::map<std::string, std::string> out;
+    H5 g = io::group_open(f, "provenance");
+    hsize_t idx = 0;
+    io::check(H5Aiterate2(g, H5_INDEX_NAME, H5_ITER_INC, &idx, collect_attr, &out), "cannot read provenance");
+    for (const char* k : {"crushprobe_version", "date", "command"}) out[k] = io::get_attr_string(f, k);
+    out["density_scale"] = fmt::format("{:.17g}", io::get_attr<double>(f, "density_scale"));
+    return out;
+  } catch (const std::exception& e) {
+    read_error(path, e.what());
+  }
+}
+
+}  // namespace cp
