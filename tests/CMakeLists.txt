@@ -22,4 +22,6 @@ if(CRUSHPROBE_LAMMPS)
     crushprobe_test(test_lammps_frozen lammps LAMMPS::lammps)
   endif()
 endif()
+# Stored LAMMPS references (lammps_refs/): needs no liblammps.
+crushprobe_test(test_lammps_two_sphere lammps)
 crushprobe_test(test_checkpoint integration)
