@@ -24,4 +24,11 @@ if(CRUSHPROBE_LAMMPS)
 endif()
 # Stored LAMMPS references (lammps_refs/): needs no liblammps.
 crushprobe_test(test_lammps_two_sphere lammps)
+# crushprobe_verify: all verification cases -> verification/REPORT.md (verification/README.md).
+add_executable(crushprobe_verify ${CMAKE_SOURCE_DIR}/verification/verify.cpp)
+target_link_libraries(crushprobe_verify PRIVATE crushprobe_core)
+if(CRUSHPROBE_LAMMPS AND LAMMPS_FOUND)
+  target_link_libraries(crushprobe_verify PRIVATE LAMMPS::lammps)
+  target_compile_definitions(crushprobe_verify PRIVATE CRUSHPROBE_WITH_LAMMPS=1)
+endif()
 crushprobe_test(test_checkpoint integration)

@@ -1,0 +1,162 @@
+// crushprobe_verify: runs every verification case and writes verification/REPORT.md (or the path given as
+// the first argument). Cases: closed forms of the contact law (Hertz, Mindlin, Coulomb), the Hertz impact,
+// the stored LAMMPS two-body references (lammps_refs/), and, when built with liblammps, the in-process
+// frozen-state comparison. Exit status 1 if any row is outside its tolerance. Takes a few seconds.
+#include <cmath>
+#include <cstdio>
+#include <ctime>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include "solver/contact/hertz_mindlin.hpp"
+#include "verification/two_sphere.hpp"
+#ifdef CRUSHPROBE_WITH_LAMMPS
+#include "verification/frozen.hpp"
+#endif
+
+namespace {
+
+struct Row {
+  std::string c, q;
+  double ref, got, err, tol;
+  std::string reason;
+};
+std::vector<Row> rows;
+
+void add(const std::string& c, const std::string& q, double ref, double got, double tol, const std::string& why,
+         bool absolute = false) {
+  const double err = absolute || ref == 0 ? std::abs(got - ref) : std::abs(got - ref) / std::abs(ref);
+  rows.push_back({c, q, ref, got, err, tol, why});
+}
+void add_err(const std::string& c, const std::string& q, double err, double tol, const std::string& why) {
+  rows.push_back({c, q, 0, err, err, tol, why});
+}
+
+std::string gs(double v) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%g", v);
+  return b;
+}
+// Markdown table cells: escape the column separator.
+std::string md(std::string s) {
+  for (size_t k = 0; (k = s.find('|', k)) != std::string::npos; k += 2) s.insert(k, "\\");
+  return s;
+}
+
+void analytic() {
+  const cp::Material m;
+  const auto P = cp::HertzMindlin::params(m.G, m.nu, m.mu, m.G, m.nu, m.mu);
+  const double Rs = 0.5e-4;
+  for (double U : {1e-8, 1e-7, 1e-6}) {
+    cp::HertzMindlin::Geometry g{cp::Vec3::UnitX(), U, Rs, cp::Vec3::Zero()};
+    const auto r = cp::HertzMindlin::evaluate(g, cp::Vec3::Zero(), P, 1e-9);
+    add("analytic_hertz", "F_n(U=" + gs(U) + ") [N]", 4.0 / 3.0 * P.Estar * std::sqrt(Rs) * std::pow(U, 1.5), r.fn,
+        1e-14, "closed form 4/3 E* sqrt(R*) U^1.5 (paper eq 3): round-off");
+    g.vrel = cp::Vec3(0, 1e-3, 0);
+    const double dt = 1e-9;
+    const auto t = cp::HertzMindlin::evaluate(g, cp::Vec3::Zero(), P, dt);
+    add("analytic_mindlin", "k_s(U=" + gs(U) + ") [N/m]", 8.0 * P.Gstar * std::sqrt(Rs * U),
+        t.shear.norm() / (1e-3 * dt), 1e-12, "Mindlin 8 G* a (paper eq 4), one increment: round-off");
+    g.vrel = cp::Vec3(0, 1e3, 0);
+    const auto s = cp::HertzMindlin::evaluate(g, cp::Vec3::Zero(), P, dt);
+    add("analytic_coulomb", "|F_s| at slip(U=" + gs(U) + ") [N]", P.mu * r.fn, s.shear.norm(), 1e-14,
+        "Coulomb cap mu F_n: round-off");
+  }
+}
+
+void hertz_impact() {
+  const std::string c = "hertz_mindlin_headon";
+  const cpv::CaseParams P = cpv::read_case(c);
+  const cpv::Impact mc = cpv::impact(cpv::run_crushprobe(P), false);
+  const double E = 2 * P["G"] * (1 + P["nu"]), Es = E / (2 * (1 - P["nu"] * P["nu"]));
+  const double Rs = P["R1"] * P["R2"] / (P["R1"] + P["R2"]);
+  const double m1 = P["rho"] * 4.0 / 3.0 * cp::kPi * std::pow(P["R1"], 3), m2 = P["rho"] * 4.0 / 3.0 * cp::kPi * std::pow(P["R2"], 3);
+  const double ms = m1 * m2 / (m1 + m2), v = P["v1x"] - P["v2x"];
+  const double dmax = std::pow(15.0 * ms * v * v / (16.0 * Es * std::sqrt(Rs)), 0.4);
+  add("analytic_hertz_impact", "peak F_n [N]", 4.0 / 3.0 * Es * std::sqrt(Rs) * std::pow(dmax, 1.5), mc.peak_fn, 1e-3,
+      "Hertz impact closed form; peak sampled every 10 of ~2000 steps per contact");
+  add("analytic_hertz_impact", "contact duration [s]", 2.9432 * dmax / v, mc.duration, 1e-2,
+      "t_c = 2.9432 d_max/v; duration counted in 10 ns output rows (0.5 %)");
+  add("analytic_hertz_impact", "restitution", 1.0, mc.restitution, 1e-6, "undamped: e = 1; leapfrog O(dt^2)");
+}
+
+void lammps_two_body() {
+  for (std::string c : {"hertz_mindlin_headon", "hertz_mindlin_oblique", "hertz_mindlin_wall"}) {
+    const cpv::CaseParams P = cpv::read_case(c);
+    const bool wall = cpv::is_wall_case(P);
+    const cpv::Table ref = cpv::read_ref(c), cpt = cpv::run_crushprobe(P);
+    const cpv::Impact mr = cpv::impact(ref, wall), mc = cpv::impact(cpt, wall);
+    const bool fric = c != "hertz_mindlin_headon";
+    const bool flat = c == "hertz_mindlin_wall" || !fric;
+    const double tn = flat ? 1e-9 : 1e-6;
+    const std::string wn = flat ? "same model and trajectory (no tangential coupling): round-off"
+                                : "normal motion coupled to the tangential gap below";
+    const std::string wt = "contact-point velocity: LAMMPS full radii, crushprobe r - U/2: O(U_max/2R) ~ 1e-3";
+    const std::string fn = wall ? "v_fz1" : "v_fx1", ft = wall ? "v_fx1" : "v_fz1";
+    add(c, "peak F_n [N]", mr.peak_fn, mc.peak_fn, tn, wn);
+    add(c, "restitution", mr.restitution, mc.restitution, tn, wn);
+    add(c, "contact duration [s]", mr.duration, mc.duration, 1.01e-8, "counted in output rows: one row (10 ns)", true);
+    add_err(c, "F_n(t) max error / peak", cpv::series_error(cpt, ref, fn), tn, wn);
+    if (!fric) continue;
+    add_err(c, "F_t(t) max error / peak", cpv::series_error(cpt, ref, ft), 5e-3, wt);
+    add(c, "peak |F_t| [N]", mr.peak_ft, mc.peak_ft, 5e-3, wt);
+    add(c, "tangential velocity after [m/s]", mr.vt_end, mc.vt_end, 5e-3, wt);
+    add(c, "spin of grain 1 after [rad/s]", mr.w1_end, mc.w1_end, 5e-3, wt);
+    if (!wall) add(c, "spin of grain 2 after [rad/s]", mr.w2_end, mc.w2_end, 5e-3, wt);
+  }
+}
+
+#ifdef CRUSHPROBE_WITH_LAMMPS
+void lammps_frozen() {
+  const cp::Simulation s = cpv::make_packing();
+  const std::string c = "lammps_frozen_2000";
+  const auto a = cpv::compare(s, s.dt, true, "verify_frozen_a.log");
+  add_err(c, "max |dF|/sum|F_c|, zero spin", a.max_f, 1e-12, "same model (mindlin/force, one increment): round-off");
+  add_err(c, "max |dT|/(r sum|F_c|), zero spin", a.max_t, 1e-12, "same model: round-off");
+  const auto b = cpv::compare(s, 1e4 * s.dt, true, "verify_frozen_b.log");
+  add_err(c, "max |dF|/sum|F_c|, Coulomb cap (" + std::to_string(b.sliding) + "/" + std::to_string(b.contacts) + " sliding)",
+          b.max_f, 1e-12, "same model: round-off");
+  const auto w = cpv::compare(s, s.dt, false, "verify_frozen_c.log");
+  add_err(c, "max |dF|/sum|F_c|, spins of the run", w.max_f, 1e-2, "contact-point velocity convention (model gap)");
+  add_err(c, "same, after the predicted convention gap", w.res_f, 1e-12, "gap fully explained: round-off");
+  add_err(c, "max |dT|/(r sum|F_c|), after the predicted gap", w.res_t, 1e-12, "gap fully explained: round-off");
+}
+#endif
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const std::string out = argc > 1 ? argv[1] : std::string(CRUSHPROBE_SOURCE_DIR) + "/verification/REPORT.md";
+  analytic();
+  hertz_impact();
+  lammps_two_body();
+#ifdef CRUSHPROBE_WITH_LAMMPS
+  lammps_frozen();
+#endif
+  std::ofstream f(out);
+  std::time_t now = std::time(nullptr);
+  char date[32];
+  std::strftime(date, sizeof date, "%Y-%m-%d", std::gmtime(&now));
+  f << "# crushprobe verification report\n\nGenerated by `crushprobe_verify` on " << date
+    << ". LAMMPS references: Debian LAMMPS 29 Sep 2021 - Update 2 (lammps_refs/*/PROVENANCE)";
+#ifndef CRUSHPROBE_WITH_LAMMPS
+  f << "; built without liblammps, so the frozen-state rows are absent";
+#endif
+  f << ". Error: relative unless the reference is 0 or the row is a time.\n\n"
+    << "| case | quantity | reference | crushprobe | error | tolerance | ok | reason |\n|---|---|---|---|---|---|---|---|\n";
+  int bad = 0;
+  char b[256];
+  for (const Row& r : rows) {
+    const bool ok = r.err <= r.tol;
+    bad += !ok;
+    const bool err_only = r.ref == 0 && r.got == r.err;
+    char ref[32];
+    std::snprintf(ref, sizeof ref, "%.10g", r.ref);
+    std::snprintf(b, sizeof b, "| %s | %s | %s | %.10g | %.2e | %.0e | %s | ", r.c.c_str(), md(r.q).c_str(),
+                  err_only ? "-" : ref, r.got, r.err, r.tol, ok ? "yes" : "**NO**");
+    f << b << r.reason << " |\n";
+  }
+  std::printf("%zu rows, %d outside tolerance; wrote %s\n", rows.size(), bad, out.c_str());
+  return bad ? 1 : 0;
+}
