@@ -14,10 +14,16 @@ using namespace cp;
 
 namespace {
 
+// Per-process scratch folder, removed when the test program ends.
+struct ScratchDir {
+  fs::path dir = fs::temp_directory_path() / ("crushprobe_ckpt_" + std::to_string(::getpid()));
+  ScratchDir() { fs::create_directories(dir); }
+  ~ScratchDir() { fs::remove_all(dir); }
+};
+
 fs::path scratch(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("crushprobe_ckpt_" + std::to_string(::getpid()));
-  fs::create_directories(d);
-  return d / name;
+  static const ScratchDir d;
+  return d.dir / name;
 }
 
 // Tiny specimen compacted with friction, then left under servo control: contacts, pair and (with rough

@@ -1,0 +1,37 @@
+// History of the macroscopic state: one row per check (stage name + cp::State), written as CSV (for a quick
+// look and spreadsheets) and HDF5 (one dataset per column, with units), both replaced atomically.
+#pragma once
+#include <map>
+#include <string>
+#include <vector>
+
+#include "solver/simulation.hpp"
+
+namespace cp {
+
+struct HistoryRow {
+  std::string stage;
+  State s;
+};
+
+class HistoryWriter {
+ public:
+  // Files are <stem>.csv and <stem>.h5. density_scale (pass sim.prm.density_scale) is written into both.
+  explicit HistoryWriter(std::string stem, double density_scale = 1.0);
+  void add(const std::string& stage, const State& s);
+  // Extra provenance (e.g. "command"): a comment entry in the CSV, an attribute of the HDF5 root.
+  void set_attribute(const std::string& key, const std::string& value);
+  // (Re)write both files with all rows so far; throws InputError("<file>: cannot write history: ...").
+  void write() const;
+  const std::vector<HistoryRow>& rows() const { return rows_; }
+  std::string csv_path() const { return stem_ + ".csv"; }
+  std::string h5_path() const { return stem_ + ".h5"; }
+
+ private:
+  std::string stem_;
+  double density_scale_;
+  std::map<std::string, std::string> attrs_;
+  std::vector<HistoryRow> rows_;
+};
+
+}  // namespace cp

@@ -1,0 +1,242 @@
+#include "solver/io/lammps_io.hpp"
+
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <fmt/format.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <fstream>
+#include <sstream>
+#include <unordered_map>
+
+#include "solver/io/io_util.hpp"
+
+namespace cp {
+
+// %.17g everywhere: the shortest fixed format that round-trips every double exactly.
+namespace {
+
+double effective_density(const Simulation& sim, int mat) { return sim.materials[mat].density * sim.prm.density_scale; }
+
+std::vector<std::string> tokens(const std::string& line) {
+  std::vector<std::string> t;
+  std::istringstream in(line);
+  for (std::string s; in >> s;) t.push_back(s);
+  return t;
+}
+
+struct Parser {
+  std::string path;
+  size_t line_no = 0;
+  [[noreturn]] void fail(const std::string& what) const {
+    throw InputError(line_no ? fmt::format("{}:{}: {}", path, line_no, what) : path + ": " + what);
+  }
+  double real(const std::string& s) const {
+    char* end = nullptr;
+    const double v = std::strtod(s.c_str(), &end);
+    if (end == s.c_str() || *end || !std::isfinite(v)) fail("'" + s + "' is not a finite number");
+    return v;
+  }
+  long long integer(const std::string& s) const {
+    char* end = nullptr;
+    const long long v = std::strtoll(s.c_str(), &end, 10);
+    if (end == s.c_str() || *end) fail("'" + s + "' is not an integer");
+    return v;
+  }
+};
+
+}  // namespace
+
+void write_lammps_data(const Simulation& sim, const std::string& path) {
+  const Particles& p = sim.p;
+  fmt::memory_buffer b;
+  auto out = std::back_inserter(b);
+  fmt::format_to(out, "LAMMPS data file (crushprobe {}, step {}, units si, atom_style sphere, density_scale {:.17g})\n\n",
+                 CRUSHPROBE_VERSION, sim.step_count, sim.prm.density_scale);
+  fmt::format_to(out, "{} atoms\n{} atom types\n\n", p.size(), sim.materials.size());
+  for (int a = 0; a < 3; ++a)
+    fmt::format_to(out, "{:.17g} {:.17g} {}lo {}hi\n", sim.wall_pos[2 * a], sim.wall_pos[2 * a + 1], "xyz"[a], "xyz"[a]);
+  fmt::format_to(out, "\nAtoms # sphere\n\n");
+  for (size_t k = 0; k < p.size(); ++k)
+    fmt::format_to(out, "{} {} {:.17g} {:.17g} {:.17g} {:.17g} {:.17g}\n", p.id[k] + 1, p.mat[k] + 1, 2 * p.r[k],
+                   effective_density(sim, p.mat[k]), p.x[k][0], p.x[k][1], p.x[k][2]);
+  fmt::format_to(out, "\nVelocities\n\n");
+  for (size_t k = 0; k < p.size(); ++k)
+    fmt::format_to(out, "{} {:.17g} {:.17g} {:.17g} {:.17g} {:.17g} {:.17g}\n", p.id[k] + 1, p.v[k][0], p.v[k][1],
+                   p.v[k][2], p.w[k][0], p.w[k][1], p.w[k][2]);
+  io::write_text_atomic(path, fmt::to_string(b), "LAMMPS data file");
+}
+
+void read_lammps_data(Simulation& sim, const std::string& path) {
+  Parser ps{path};
+  std::ifstream in(path);
+  if (!in) ps.fail("cannot open LAMMPS data file");
+  std::vector<std::string> lines;
+  for (std::string l; std::getline(in, l);) lines.push_back(l);
+  if (in.bad()) ps.fail("cannot read LAMMPS data file");
+  if (lines.empty()) ps.fail("empty LAMMPS data file");
+
+  long long n_atoms = -1, n_types = -1;
+  std::array<bool, 3> have_box{};
+  std::array<double, 6> box{};
+  Particles p;
+  bool have_atoms = false, have_vel = false;
+  std::unordered_map<uint64_t, size_t> index;
+  size_t i = 1;  // line 1 is the title, ignored as in LAMMPS
+  auto next_content = [&](std::string& body, std::string& comment) {
+    for (; i < lines.size(); ++i) {
+      const size_t h = lines[i].find('#');
+      body = lines[i].substr(0, h);
+      comment = h == std::string::npos ? "" : lines[i].substr(h + 1);
+      if (!tokens(body).empty()) {
+        ps.line_no = ++i;
+        return true;
+      }
+    }
+    return false;
+  };
+  std::string body, comment;
+  bool in_header = true;
+  while (next_content(body, comment)) {
+    const auto t = tokens(body);
+    const bool atoms = t[0] == "Atoms", vel = t[0] == "Velocities";
+    if (t.size() == 1 && (atoms || vel)) {
+      in_header = false;
+      if (n_atoms < 0 || n_types < 0 || !(have_box[0] && have_box[1] && have_box[2]))
+        ps.fail("section " + t[0] + " before the header ('atoms', 'atom types', box bounds)");
+      if (atoms && !tokens(comment).empty() && tokens(comment)[0] != "sphere")
+        ps.fail("atom style '" + tokens(comment)[0] + "' is not supported (need sphere)");
+      if ((atoms && have_atoms) || (vel && have_vel)) ps.fail("duplicate section " + t[0]);
+      if (vel && !have_atoms) ps.fail("Velocities before Atoms");
+      for (long long r = 0; r < n_atoms; ++r) {
+        if (!next_content(body, comment))
+          ps.fail(fmt::format("section {}: expected {} rows, found {}", t[0], n_atoms, r));
+        const auto c = tokens(body);
+        if (atoms) {
+          // Image flags (3 more integers) are accepted and ignored: the walls make the box non-periodic.
+          if (c.size() != 7 && c.size() != 10) ps.fail("Atoms row needs: id type diameter density x y z");
+          const long long id = ps.integer(c[0]), type = ps.integer(c[1]);
+          if (id < 1) ps.fail("atom id must be >= 1");
+          if (type < 1 || type > n_types || type > (long long)sim.materials.size())
+            ps.fail(fmt::format("atom type {} has no material (types 1..{})", type, sim.materials.size()));
+          const double d = ps.real(c[2]), rho = ps.real(c[3]);
+          if (!(d > 0)) ps.fail("diameter must be > 0");
+          const double want = effective_density(sim, (int)type - 1);
+          if (std::abs(rho - want) > 1e-12 * want)
+            ps.fail(fmt::format("density {:.17g} differs from material density x density_scale = {:.17g}", rho, want));
+          const Vec3 x(ps.real(c[4]), ps.real(c[5]), ps.real(c[6]));
+          for (int a = 0; a < 3; ++a)
+            if (x[a] < box[2 * a] || x[a] > box[2 * a + 1]) ps.fail("atom outside the box");
+          if (!index.emplace(id - 1, p.size()).second) ps.fail(fmt::format("duplicate atom id {}", id));
+          // d / 2 and 2 r are exact in binary: the radius round-trips bit for bit.
+          p.add((uint64_t)(id - 1), x, 0.5 * d, (int32_t)type - 1);
+        } else {
+          if (c.size() != 7) ps.fail("Velocities row needs: id vx vy vz wx wy wz");
+          const auto it = index.find((uint64_t)ps.integer(c[0]) - 1);
+          if (it == index.end()) ps.fail("velocity for an unknown atom id " + c[0]);
+          p.v[it->second] = Vec3(ps.real(c[1]), ps.real(c[2]), ps.real(c[3]));
+          p.w[it->second] = Vec3(ps.real(c[4]), ps.real(c[5]), ps.real(c[6]));
+        }
+      }
+      (atoms ? have_atoms : have_vel) = true;
+      continue;
+    }
+    if (!in_header) ps.fail("unsupported section '" + body + "'");
+    if (t.size() == 2 && t[1] == "atoms") {
+      n_atoms = ps.integer(t[0]);
+      if (n_atoms < 1) ps.fail("need at least one atom");
+    } else if (t.size() == 3 && t[1] == "atom" && t[2] == "types") {
+      n_types = ps.integer(t[0]);
+      if (n_types < 1) ps.fail("need at least one atom type");
+    } else if (t.size() == 4 && t[2].size() == 3 && t[2].substr(1) == "lo" && t[3] == t[2].substr(0, 1) + "hi" &&
+               (t[2][0] == 'x' || t[2][0] == 'y' || t[2][0] == 'z')) {
+      const int a = t[2][0] - 'x';
+      box[2 * a] = ps.real(t[0]);
+      box[2 * a + 1] = ps.real(t[1]);
+      if (!(box[2 * a + 1] > box[2 * a])) ps.fail("box upper bound must exceed the lower one");
+      have_box[a] = true;
+    } else {
+      ps.fail("unsupported header line '" + body + "'");
+    }
+  }
+  ps.line_no = 0;
+  if (!have_atoms) ps.fail("missing Atoms section");
+
+  sim.p = std::move(p);
+  sim.wall_pos = box;
+  sim.wall_vel.fill(0);
+  for (auto& ws : sim.wall_shear) ws.clear();
+  sim.import_pair_histories({});
+  sim.next_id = 0;  // init() raises it to max id + 1
+  sim.mark_topology_changed();
+}
+
+void write_lammps_dump(const Simulation& sim, const std::string& path, bool append) {
+  const Particles& p = sim.p;
+  fmt::memory_buffer b;
+  auto out = std::back_inserter(b);
+  fmt::format_to(out, "ITEM: TIMESTEP\n{}\nITEM: NUMBER OF ATOMS\n{}\nITEM: BOX BOUNDS ff ff ff\n", sim.step_count, p.size());
+  for (int a = 0; a < 3; ++a) fmt::format_to(out, "{:.17g} {:.17g}\n", sim.wall_pos[2 * a], sim.wall_pos[2 * a + 1]);
+  fmt::format_to(out, "ITEM: ATOMS id type radius x y z vx vy vz omegax omegay omegaz fx fy fz tqx tqy tqz\n");
+  for (size_t k = 0; k < p.size(); ++k) {
+    fmt::format_to(out, "{} {} {:.17g}", p.id[k] + 1, p.mat[k] + 1, p.r[k]);
+    for (const Vec3* v : {&p.x[k], &p.v[k], &p.w[k], &p.f[k], &p.t[k]})
+      fmt::format_to(out, " {:.17g} {:.17g} {:.17g}", (*v)[0], (*v)[1], (*v)[2]);
+    fmt::format_to(out, "\n");
+  }
+  if (!append) return io::write_text_atomic(path, fmt::to_string(b), "LAMMPS dump");
+  // Rewriting a long trajectory per frame would be quadratic; instead a frame is appended in one write and
+  // rolled back by truncation on error, so a failed append never leaves a partial frame.
+  const int fd = ::open(path.c_str(), O_WRONLY | O_APPEND | O_CREAT, 0644);
+  if (fd < 0) throw InputError(path + ": cannot write LAMMPS dump: " + io::errno_text(errno));
+  struct stat st{};
+  if (::fstat(fd, &st) != 0) {
+    const int e = errno;
+    ::close(fd);
+    throw InputError(path + ": cannot write LAMMPS dump: " + io::errno_text(e));
+  }
+  bool ok = true;
+  for (size_t done = 0; ok && done < b.size();) {
+    const ssize_t w = ::write(fd, b.data() + done, b.size() - done);
+    ok = w > 0;
+    done += ok ? (size_t)w : 0;
+  }
+  ok = ok && ::fsync(fd) == 0;
+  if (!ok) {
+    const int e = errno;
+    const bool rolled_back = ::ftruncate(fd, st.st_size) == 0;
+    ::close(fd);
+    throw InputError(path + ": cannot write LAMMPS dump: " + io::errno_text(e) + (rolled_back ? "" : " (partial frame left)"));
+  }
+  ::close(fd);
+}
+
+void write_vtk(const Simulation& sim, const std::string& path) {
+  const Particles& p = sim.p;
+  const size_t n = p.size();
+  fmt::memory_buffer b;
+  auto out = std::back_inserter(b);
+  // Legacy format 3.0: read by every ParaView/VTK version; one vertex cell per point so that the points render.
+  fmt::format_to(out, "# vtk DataFile Version 3.0\ncrushprobe {} step {} time {:.17g} density_scale {:.17g}\nASCII\n",
+                 CRUSHPROBE_VERSION, sim.step_count, sim.time, sim.prm.density_scale);
+  fmt::format_to(out, "DATASET POLYDATA\nPOINTS {} double\n", n);
+  for (size_t k = 0; k < n; ++k) fmt::format_to(out, "{:.17g} {:.17g} {:.17g}\n", p.x[k][0], p.x[k][1], p.x[k][2]);
+  fmt::format_to(out, "VERTICES {} {}\n", n, 2 * n);
+  for (size_t k = 0; k < n; ++k) fmt::format_to(out, "1 {}\n", k);
+  fmt::format_to(out, "POINT_DATA {}\nSCALARS radius double 1\nLOOKUP_TABLE default\n", n);
+  for (size_t k = 0; k < n; ++k) fmt::format_to(out, "{:.17g}\n", p.r[k]);
+  fmt::format_to(out, "SCALARS id vtktypeuint64 1\nLOOKUP_TABLE default\n");
+  for (size_t k = 0; k < n; ++k) fmt::format_to(out, "{}\n", p.id[k]);
+  fmt::format_to(out, "SCALARS material int 1\nLOOKUP_TABLE default\n");
+  for (size_t k = 0; k < n; ++k) fmt::format_to(out, "{}\n", p.mat[k]);
+  fmt::format_to(out, "SCALARS generation int 1\nLOOKUP_TABLE default\n");
+  for (size_t k = 0; k < n; ++k) fmt::format_to(out, "{}\n", p.gen[k]);
+  fmt::format_to(out, "VECTORS velocity double\n");
+  for (size_t k = 0; k < n; ++k) fmt::format_to(out, "{:.17g} {:.17g} {:.17g}\n", p.v[k][0], p.v[k][1], p.v[k][2]);
+  io::write_text_atomic(path, fmt::to_string(b), "VTK file");
+}
+
+}  // namespace cp

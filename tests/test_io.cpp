@@ -1,0 +1,216 @@
+// Text/HDF5 outputs: history CSV round trip, LAMMPS data round trip and rejection of bad data files,
+// dump and VTK structure.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "solver/io/history.hpp"
+#include "solver/io/lammps_io.hpp"
+#include "solver/specimen.hpp"
+
+namespace fs = std::filesystem;
+using namespace cp;
+
+namespace {
+
+// Per-process scratch folder, removed when the test program ends.
+struct ScratchDir {
+  fs::path dir = fs::temp_directory_path() / ("crushprobe_io_" + std::to_string(::getpid()));
+  ScratchDir() { fs::create_directories(dir); }
+  ~ScratchDir() { fs::remove_all(dir); }
+};
+
+fs::path scratch(const std::string& name) {
+  static const ScratchDir d;
+  return d.dir / name;
+}
+
+std::vector<std::string> split(const std::string& line, char sep = ',') {
+  std::vector<std::string> out;
+  std::stringstream in(line);
+  for (std::string f; std::getline(in, f, sep);) out.push_back(f);
+  return out;
+}
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p);
+  return std::string(std::istreambuf_iterator<char>(in), {});
+}
+
+// A specimen with distinct, non-trivial values in every field the files carry.
+Simulation sample(size_t n = 40) {
+  Simulation sim;
+  SpecimenSpec spec;
+  spec.n_grains = n;
+  generate_specimen(sim, spec);
+  for (size_t k = 0; k < sim.p.size(); ++k) {
+    sim.p.v[k] = Vec3(1.0 / (k + 3), -std::sqrt(double(k + 1)) * 1e-3, 1e-300 * k);
+    sim.p.w[k] = Vec3(std::exp(-double(k)), 3.14159e7 / (k + 1), -0.1);
+  }
+  return sim;
+}
+
+void expect_data_error(const std::string& text, const std::string& what) {
+  const fs::path f = scratch("bad.data");
+  std::ofstream(f) << text;
+  Simulation sim = sample(3);
+  const auto x0 = sim.p.x;
+  try {
+    read_lammps_data(sim, f.string());
+    ADD_FAILURE() << "no error for: " << what;
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find(f.string()), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find(what), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(sim.p.x, x0);
+}
+
+const char* kHeader = "title\n\n2 atoms\n1 atom types\n0 1 xlo xhi\n0 1 ylo yhi\n0 1 zlo zhi\n\n";
+
+}  // namespace
+
+TEST(History, CsvRoundTripsExactly) {
+  HistoryWriter h(scratch("hist").string(), 25.0);
+  h.set_attribute("command", "crushprobe run x.toml");
+  for (int k = 0; k < 5; ++k) {
+    State s;
+    s.step = 100 * k + 7;
+    s.time = 1.0 / 3.0 * k;
+    s.stress = {1e5 + k / 7.0, 2e5 / 3.0, -1e-310};
+    s.strain = {0.1 / 3, 1e-17, -0.2};
+    s.porosity = 0.4 + k * 1e-16;
+    s.coordination = 4.1 / 3;
+    s.mech_coordination = 5.0 / 7;
+    s.ufr = 1e-4 / 3;
+    s.kinetic = 6.02e-23 * k;
+    s.contacts = 1000 + k;
+    s.sliding = k;
+    s.particles = 300;
+    h.add(k < 3 ? "isotropic" : "shear, \"drained\"", s);
+  }
+  h.write();
+  h.write();  // refresh in place
+  std::ifstream in(h.csv_path());
+  std::string line;
+  std::getline(in, line);
+  EXPECT_EQ(line.rfind("# crushprobe", 0), 0u);
+  EXPECT_NE(line.find("density_scale=25"), std::string::npos);
+  EXPECT_NE(line.find("command=crushprobe run x.toml"), std::string::npos);
+  std::getline(in, line);
+  EXPECT_EQ(line.rfind("time [s],step [-],stage,sx [Pa],sy [Pa],sz [Pa],ex [-]", 0), 0u) << line;
+  EXPECT_EQ(split(line).size(), 17u);
+  for (const HistoryRow& r : h.rows()) {
+    ASSERT_TRUE(std::getline(in, line));
+    std::string stage;
+    if (line[line.find(',', line.find(',') + 1) + 1] == '"') {  // quoted stage: cut it out before splitting
+      const size_t a = line.find('"'), b = line.rfind('"');
+      stage = "shear, \"drained\"";
+      EXPECT_EQ(line.substr(a, b - a + 1), "\"shear, \"\"drained\"\"\"");
+      line = line.substr(0, a) + "S" + line.substr(b + 1);
+    }
+    const auto f = split(line);
+    ASSERT_EQ(f.size(), 17u) << line;
+    EXPECT_EQ(stage.empty() ? f[2] : stage, r.stage);
+    auto d = [&](int c) { return std::strtod(f[c].c_str(), nullptr); };
+    auto u = [&](int c) { return std::strtoull(f[c].c_str(), nullptr, 10); };
+    EXPECT_EQ(d(0), r.s.time);
+    EXPECT_EQ(u(1), r.s.step);
+    for (int a = 0; a < 3; ++a) {
+      EXPECT_EQ(d(3 + a), r.s.stress[a]);
+      EXPECT_EQ(d(6 + a), r.s.strain[a]);
+    }
+    EXPECT_EQ(d(9), r.s.porosity);
+    EXPECT_EQ(d(10), r.s.coordination);
+    EXPECT_EQ(d(11), r.s.mech_coordination);
+    EXPECT_EQ(d(12), r.s.ufr);
+    EXPECT_EQ(d(13), r.s.kinetic);
+    EXPECT_EQ(u(14), r.s.contacts);
+    EXPECT_EQ(u(15), r.s.sliding);
+    EXPECT_EQ(u(16), r.s.particles);
+  }
+  EXPECT_FALSE(std::getline(in, line));
+  EXPECT_TRUE(fs::exists(h.h5_path()));
+  EXPECT_THROW(HistoryWriter("/nonexistent_dir_crushprobe/h").write(), InputError);
+}
+
+TEST(LammpsData, RoundTripIsExact) {
+  Simulation a = sample();
+  a.prm.density_scale = 1.7;  // the density column carries the scaled density
+  const fs::path f = scratch("rt.data");
+  write_lammps_data(a, f.string());
+  Simulation b;
+  b.prm.density_scale = 1.7;
+  read_lammps_data(b, f.string());
+  ASSERT_EQ(b.p.size(), a.p.size());
+  EXPECT_EQ(b.p.id, a.p.id);
+  EXPECT_EQ(b.p.x, a.p.x);
+  EXPECT_EQ(b.p.r, a.p.r);
+  EXPECT_EQ(b.p.v, a.p.v);
+  EXPECT_EQ(b.p.w, a.p.w);
+  EXPECT_EQ(b.p.mat, a.p.mat);
+  EXPECT_EQ(b.wall_pos, a.wall_pos);
+  b.init();
+  EXPECT_EQ(b.next_id, a.p.size());
+  // Unscaled reader: the density no longer matches.
+  Simulation c;
+  EXPECT_THROW(read_lammps_data(c, f.string()), InputError);
+}
+
+TEST(LammpsData, BadFilesThrowInputErrorNamingThePath) {
+  expect_data_error(std::string(kHeader) + "Atoms # sphere\n\n1 1 -1e-4 2650 0.5 0.5 0.5\n2 1 1e-4 2650 0.2 0.2 0.2\n",
+                    "diameter must be > 0");
+  expect_data_error(std::string(kHeader) + "Atoms # sphere\n\n1 1 1e-4 2650 0.5 0.5 0.5\n2 1 1e-4 2000 0.2 0.2 0.2\n",
+                    "bad.data:12: density");
+  expect_data_error(kHeader, "missing Atoms section");
+  expect_data_error(std::string(kHeader) + "Atoms # sphere\n\n1 1 1e-4 2650 0.5 0.5 0.5\n", "expected 2 rows, found 1");
+  expect_data_error("\x7f" "ELF garbage\n\x01\x02\x03 \xff\xfe\n", "unsupported header line");
+  expect_data_error("", "empty");
+  expect_data_error(std::string(kHeader) + "Atoms # sphere\n\n1 1 1e-4 2650 0.5 0.5 0.5\n1 1 1e-4 2650 0.2 0.2 0.2\n",
+                    "duplicate atom id 1");
+  expect_data_error(std::string(kHeader) + "Atoms # atomic\n\n", "not supported");
+  Simulation sim = sample(3);
+  EXPECT_THROW(read_lammps_data(sim, scratch("does_not_exist.data").string()), InputError);
+}
+
+TEST(LammpsDump, FramesAppendAndParse) {
+  Simulation sim = sample(5);
+  const fs::path f = scratch("traj.dump");
+  write_lammps_dump(sim, f.string(), false);
+  sim.step_count = 10;
+  write_lammps_dump(sim, f.string(), true);
+  std::istringstream in(slurp(f));
+  std::vector<std::string> lines;
+  for (std::string l; std::getline(in, l);) lines.push_back(l);
+  ASSERT_EQ(lines.size(), 2u * (9 + 5));
+  EXPECT_EQ(lines[0], "ITEM: TIMESTEP");
+  EXPECT_EQ(lines[14 + 1], "10");
+  EXPECT_EQ(lines[4], "ITEM: BOX BOUNDS ff ff ff");
+  EXPECT_EQ(lines[8], "ITEM: ATOMS id type radius x y z vx vy vz omegax omegay omegaz fx fy fz tqx tqy tqz");
+  const auto c = split(lines[9], ' ');
+  ASSERT_EQ(c.size(), 18u);
+  EXPECT_EQ(std::stoull(c[0]), sim.p.id[0] + 1);
+  EXPECT_EQ(std::strtod(c[3].c_str(), nullptr), sim.p.x[0][0]);
+  EXPECT_EQ(std::strtod(c[9].c_str(), nullptr), sim.p.w[0][0]);
+  write_lammps_dump(sim, f.string(), false);  // replace: one frame again
+  const std::string one = slurp(f);
+  EXPECT_EQ(std::count(one.begin(), one.end(), '\n'), 9 + 5);
+  EXPECT_THROW(write_lammps_dump(sim, "/nonexistent_dir_crushprobe/t.dump", true), InputError);
+}
+
+TEST(Vtk, PolydataHasAllArrays) {
+  Simulation sim = sample(20);
+  const fs::path f = scratch("s.vtk");
+  write_vtk(sim, f.string());
+  const std::string t = slurp(f);
+  EXPECT_EQ(t.rfind("# vtk DataFile Version 3.0\n", 0), 0u);
+  for (const char* s : {"DATASET POLYDATA", "POINTS 20 double", "VERTICES 20 40", "POINT_DATA 20", "SCALARS radius double 1",
+                        "SCALARS id vtktypeuint64 1", "VECTORS velocity double"})
+    EXPECT_NE(t.find(s), std::string::npos) << s;
+  EXPECT_THROW(write_vtk(sim, "/nonexistent_dir_crushprobe/s.vtk"), InputError);
+  for (const auto& e : fs::directory_iterator(f.parent_path()))
+    EXPECT_EQ(e.path().string().find(".tmp."), std::string::npos) << e.path();
+}
