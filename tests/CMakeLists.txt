@@ -31,5 +31,8 @@ if(CRUSHPROBE_LAMMPS AND LAMMPS_FOUND)
   target_link_libraries(crushprobe_verify PRIVATE LAMMPS::lammps)
   target_compile_definitions(crushprobe_verify PRIVATE CRUSHPROBE_WITH_LAMMPS=1)
 endif()
+# The crushprobe half of bench/lammps_compare.sh (a benchmark, not a test).
+add_executable(crushprobe_lammps_compare ${CMAKE_SOURCE_DIR}/bench/lammps_compare.cpp)
+target_link_libraries(crushprobe_lammps_compare PRIVATE crushprobe_core)
 crushprobe_test(test_checkpoint integration)
 crushprobe_test(test_io unit)

@@ -1,0 +1,53 @@
+// crushprobe_lammps_compare: the crushprobe half of bench/lammps_compare.sh. Packs a 4913-grain specimen to
+// ~3 MPa (density-scaled for speed), writes it as a LAMMPS data file (real masses), then times crushprobe on
+// it with static walls, no damping, dt = 2e-8 s, the given skin and steps, on 1 and 2 threads.
+// Usage: crushprobe_lammps_compare <data file> <steps> <skin>; prints "crushprobe <threads> <particle-steps/s>".
+#include <chrono>
+#include <cstdio>
+#include <string>
+
+#include "solver/io/lammps_io.hpp"
+#include "solver/specimen.hpp"
+
+int main(int argc, char** argv) {
+  if (argc < 4) {
+    std::fprintf(stderr, "usage: %s <data file> <steps> <skin>\n", argv[0]);
+    return 2;
+  }
+  const std::string data = argv[1];
+  const long steps = std::stol(argv[2]);
+  const double skin = std::stod(argv[3]);
+  cp::Simulation s;
+  cp::SpecimenSpec spec;
+  spec.preset = "custom";
+  spec.n_grains = 4913;
+  spec.seed = 4913;
+  cp::generate_specimen(s, spec);
+  s.prm.density_scale = 1e4;  // quick packing: masses x 1e4, dt x 100
+  s.init();
+  cp::Stage iso = cp::isotropic_stage(3e6, 0.35, 20000);
+  iso.ufr_tol = 5e-2;
+  iso.stress_tol = 0.05;
+  s.run_stage(iso);
+  const cp::State st = s.measure();
+  std::printf("packing %zu grains, p = %.3g MPa, %llu contacts, porosity %.3f\n", s.p.size(), st.mean_stress() / 1e6,
+              (unsigned long long)st.contacts, st.porosity);
+  for (auto& v : s.p.v) v.setZero();
+  for (auto& w : s.p.w) w.setZero();
+  s.prm.density_scale = 1.0;
+  s.prm.damping = 0.0;
+  s.prm.skin = skin;
+  s.dt = 2e-8;
+  s.init();
+  cp::write_lammps_data(s, data);
+  for (int threads : {1, 2}) {
+    cp::Simulation t = s;
+    t.set_threads(threads);
+    t.step();  // neighbour build outside the timing, as LAMMPS setup
+    const auto t0 = std::chrono::steady_clock::now();
+    for (long k = 0; k < steps; ++k) t.step();
+    const double sec = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    std::printf("crushprobe %d %.4g\n", threads, double(t.p.size()) * steps / sec);
+  }
+  return 0;
+}

@@ -1,0 +1,51 @@
+#!/bin/sh
+# Speed side by side with LAMMPS (29 Sep 2021) on one packing (4913 grains, ~3 MPa, static walls, no damping,
+# dt = 2e-8 s, same skin and steps): crushprobe on 1 and 2 threads; LAMMPS `granular` hertz/material +
+# mindlin/force and `gran/hertz/history` (Kn = 4/3 E*, Kt = 8 G*), each with 3 static `fix wall/gran` planes
+# (6 walls), on 1 and 2 MPI ranks. Prints particle-steps/s and ratios. Usage: bench/lammps_compare.sh <build dir> [steps]
+set -eu
+build=${1:?build dir}; steps=${2:-5000}; skin=1e-5
+work=$(mktemp -d); trap 'rm -rf "$work"' EXIT
+"$build/tests/crushprobe_lammps_compare" "$work/packing.data" "$steps" "$skin" | tee "$work/cp.txt"
+G=3e9; nu=0.3; mu=0.35
+E=$(awk -v G=$G -v nu=$nu 'BEGIN{printf "%.17g", 2*G*(1+nu)}')
+kn=$(awk -v G=$G -v nu=$nu 'BEGIN{printf "%.17g", 4/3*G/(1-nu)}')      # 4/3 E*, E* = G/(1-nu)
+kt=$(awk -v G=$G -v nu=$nu 'BEGIN{printf "%.17g", 8*G/(2*(2-nu))}')    # 8 G*,  G* = G/(2(2-nu))
+knw=$(awk -v G=$G -v nu=$nu 'BEGIN{printf "%.17g", 4/3*2*G*(1+nu)/(1-nu*nu)}')  # rigid wall
+ktw=$(awk -v G=$G -v nu=$nu 'BEGIN{printf "%.17g", 8*G/(2-nu)}')
+for style in granular history; do
+  if [ $style = granular ]; then
+    pair="pair_style granular
+pair_coeff * * hertz/material $E 0.0 $nu damping viscoelastic tangential mindlin/force NULL 0.0 $mu rolling none twisting none"
+  else
+    pair="pair_style gran/hertz/history $kn $kt 0.0 0.0 $mu 1
+pair_coeff * *"
+  fi
+  cat > "$work/in.$style" <<EOI
+units si
+atom_style sphere
+atom_modify map array
+boundary f f f
+comm_modify vel yes
+read_data $work/packing.data
+$pair
+neighbor $skin bin
+neigh_modify delay 0 every 1 check yes
+timestep 2e-8
+fix 1 all nve/sphere
+fix wx all wall/gran granular hertz $knw 0.0 tangential mindlin $ktw 0.0 0.0 xplane \$(xlo) \$(xhi)
+fix wy all wall/gran granular hertz $knw 0.0 tangential mindlin $ktw 0.0 0.0 yplane \$(ylo) \$(yhi)
+fix wz all wall/gran granular hertz $knw 0.0 tangential mindlin $ktw 0.0 0.0 zplane \$(zlo) \$(zhi)
+thermo 1000
+run $steps
+EOI
+  for np in 1 2; do
+    OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 mpirun --oversubscribe -np $np \
+      lmp -in "$work/in.$style" -log "$work/log.$style.$np" -screen none -nocite
+    awk -v s=$style -v np=$np '/^Loop time of/{printf "lammps_%s %d %.4g\n", s, np, $(NF-1)*$(NF-4)/$4}' \
+      "$work/log.$style.$np" | tee -a "$work/cp.txt"
+  done
+done
+awk '$1=="crushprobe"{c[$2]=$3} $1 ~ /^lammps_/{l[$1" "$2]=$3}
+     END{for (k in l){split(k,a," "); printf "crushprobe(%d threads) / %s(%d ranks) = %.2f\n", a[2], a[1], a[2], c[a[2]]/l[k]}}' \
+  "$work/cp.txt" | sort
