@@ -1,0 +1,200 @@
+#include "solver/crushing/crushing.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "solver/crushing/criterion.hpp"
+
+namespace cp {
+
+void CrushParams::validate() const {
+  if (!(sigma_lim0 > 0)) throw InputError("crushing.sigma_lim0 must be > 0");
+  if (!(d0 > 0)) throw InputError("crushing.d0 must be > 0");
+  if (!(m > 0)) throw InputError("crushing.m must be > 0");
+  if (!(var >= 0)) throw InputError("crushing.var must be >= 0");
+  if (!(min_diameter >= 0)) throw InputError("crushing.min_diameter must be >= 0");
+  if (check_interval == 0) throw InputError("crushing.check_interval must be >= 1");
+  if (max_breaks_per_step == 0) throw InputError("crushing.max_breaks_per_step must be >= 1");
+  split_pattern(split);
+}
+
+CrushModel::CrushModel(CrushParams prm) : prm_(std::move(prm)) {
+  prm_.validate();
+  pattern_ = &split_pattern(prm_.split);
+}
+
+double CrushModel::draw(const Simulation& sim, uint64_t id, double radius) const {
+  return draw_strength(sim.prm.seed, id, mean_strength(prm_.sigma_lim0, 2 * radius, prm_.d0, prm_.m), prm_.var);
+}
+
+void CrushModel::assign_strengths(Simulation& sim) const {
+  for (size_t k = 0; k < sim.p.size(); ++k)
+    if (sim.p.strength[k] <= 0) sim.p.strength[k] = draw(sim, sim.p.id[k], sim.p.r[k]);
+}
+
+void CrushModel::after_step(Simulation& sim) {
+  if (sim.prm.mode != ModelMode::Reference) return;
+  if (!assigned_) {
+    assign_strengths(sim);
+    assigned_ = true;
+  }
+  if (sim.step_count % prm_.check_interval != 0) return;
+  const Particles& p = sim.p;
+  const size_t n = p.size();
+  // Per grain: the contact with the largest F/F_lim among those at or above the limit.
+  struct Worst { double ratio = 0, force = 0, limit = 0; };
+  std::vector<Worst> worst(n);
+  auto consider = [&](size_t k, double F, double lim) {
+    if (F >= lim && F / lim > worst[k].ratio) worst[k] = {F / lim, F, lim};
+  };
+  auto crushable = [&](size_t k) { return 2 * p.r[k] >= prm_.min_diameter; };
+  sim.for_each_contact([&](const Simulation::ContactView& c) {
+    const Vec3 nrm = (p.x[c.i] - p.x[c.j]).normalized();
+    const double F = c.force.dot(nrm);
+    if (!(F > 0)) return;
+    const double rp = CrushCriterion::r_prime(p.r[c.i], p.r[c.j]);
+    const double ep = CrushCriterion::e_prime(sim.materials[p.mat[c.i]], sim.materials[p.mat[c.j]]);
+    if (crushable(c.i)) consider(c.i, F, CrushCriterion::limit_force(p.strength[c.i], rp, ep));
+    if (crushable(c.j)) consider(c.j, F, CrushCriterion::limit_force(p.strength[c.j], rp, ep));
+  });
+  if (prm_.walls_crush) {
+    sim.for_each_wall_contact([&](const Simulation::WallContactView& c) {
+      if (!(c.fn > 0) || !crushable(c.i)) return;
+      const double ep = CrushCriterion::e_prime_wall(sim.materials[p.mat[c.i]], sim.wall_material);
+      consider(c.i, c.fn, CrushCriterion::limit_force(p.strength[c.i], p.r[c.i], ep));
+    });
+  }
+  std::vector<Candidate> cand;
+  for (size_t k = 0; k < n; ++k)
+    if (worst[k].ratio > 0) cand.push_back({p.id[k], k, worst[k].force, worst[k].limit});
+  if (cand.empty()) return;
+  if (cand.size() > prm_.max_breaks_per_step) {
+    std::sort(cand.begin(), cand.end(), [](const Candidate& a, const Candidate& b) {
+      const double ra = a.force / a.limit, rb = b.force / b.limit;
+      return ra != rb ? ra > rb : a.id < b.id;
+    });
+    cand.resize(prm_.max_breaks_per_step);
+  }
+  apply(sim, std::move(cand));
+}
+
+size_t CrushModel::break_grains(Simulation& sim, const std::vector<uint64_t>& ids) {
+  if (!assigned_) {
+    assign_strengths(sim);
+    assigned_ = true;
+  }
+  std::vector<uint64_t> want(ids);
+  std::sort(want.begin(), want.end());
+  want.erase(std::unique(want.begin(), want.end()), want.end());
+  std::vector<Candidate> cand;
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  for (size_t k = 0; k < sim.p.size(); ++k)
+    if (std::binary_search(want.begin(), want.end(), sim.p.id[k])) cand.push_back({sim.p.id[k], k, nan, nan});
+  const size_t nb = cand.size();
+  if (nb) apply(sim, std::move(cand));
+  return nb;
+}
+
+void CrushModel::apply(Simulation& sim, std::vector<Candidate> cand) {
+  std::sort(cand.begin(), cand.end(), [](const Candidate& a, const Candidate& b) { return a.id < b.id; });
+  Particles& p = sim.p;
+  const size_t n0 = p.size();
+  double rmin_old = std::numeric_limits<double>::infinity();
+  for (size_t k = 0; k < n0; ++k) rmin_old = std::min(rmin_old, p.r[k]);
+  // Pair histories are keyed by id: take them before indices change (the solver reads them by index).
+  std::vector<Simulation::PairHistory> hist = sim.export_pair_histories();
+  const double keep = pattern_->retained_volume();
+  std::vector<char> dead(n0, 0);
+  Particles add;
+  for (const Candidate& c : cand) {
+    const size_t k = c.index;
+    dead[k] = 1;
+    CrushEvent e;
+    e.step = sim.step_count;
+    e.time = sim.time;
+    e.id = c.id;
+    e.generation = p.gen[k];
+    e.x = p.x[k];
+    e.radius = p.r[k];
+    e.force = c.force;
+    e.limit_force = c.limit;
+    e.mother_mass = sim.materials[p.mat[k]].density * 4.0 / 3.0 * kPi * p.r[k] * p.r[k] * p.r[k];
+    e.mass_lost = e.mother_mass * (1.0 - keep);
+    e.rotation = split_rotation(prm_.orientation, sim.prm.seed, c.id);
+    const Eigen::Matrix3d R = e.rotation.toRotationMatrix();
+    for (const Fragment& f : pattern_->frags) {
+      const uint64_t nid = sim.next_id++;
+      const size_t q = add.add(nid, p.x[k] + p.r[k] * (R * f.x), p.r[k] * f.r, p.mat[k]);
+      add.v[q] = p.v[k];
+      add.w[q] = p.w[k];
+      add.gen[q] = p.gen[k] + 1;
+      add.strength[q] = draw(sim, nid, add.r[q]);
+    }
+    if ((size_t)e.generation >= by_gen_.size()) by_gen_.resize(e.generation + 1, 0);
+    by_gen_[e.generation]++;
+    ++total_events_;
+    mass_lost_ += e.mass_lost;
+    events_.push_back(e);
+  }
+  p.compact(dead);
+  const size_t base = p.size();
+  p.resize(base + add.size());
+  for (size_t q = 0; q < add.size(); ++q) {
+    const size_t k = base + q;
+    p.id[k] = add.id[q]; p.x[k] = add.x[q]; p.v[k] = add.v[q]; p.w[k] = add.w[q]; p.r[k] = add.r[q];
+    p.mat[k] = add.mat[q]; p.strength[k] = add.strength[q]; p.gen[k] = add.gen[q];
+  }
+  std::vector<uint64_t> gone;
+  for (const Candidate& c : cand) gone.push_back(c.id);
+  std::erase_if(hist, [&](const Simulation::PairHistory& h) {
+    return std::binary_search(gone.begin(), gone.end(), h.id_lo) || std::binary_search(gone.begin(), gone.end(), h.id_hi);
+  });
+  sim.import_pair_histories(hist);  // also drops the stale pair lists, rebuilt on the next force evaluation
+  // Per-particle solver arrays (masses) must match the new count before anything reads them (measure()):
+  // init() recomputes them; the skin is held fixed so that the neighbour lists are not resized by it.
+  if (p.size() > n0) {
+    const double skin_prm = sim.prm.skin;
+    sim.prm.skin = sim.skin();
+    sim.init();
+    sim.prm.skin = skin_prm;
+  }
+  sim.mark_topology_changed();
+  double rmin = std::numeric_limits<double>::infinity();
+  for (size_t k = 0; k < p.size(); ++k) rmin = std::min(rmin, p.r[k]);
+  if (rmin < rmin_old) sim.update_time_step();
+}
+
+std::vector<double> CrushModel::save() const {
+  std::vector<double> s{1.0, assigned_ ? 1.0 : 0.0, double(total_events_), mass_lost_, double(by_gen_.size())};
+  for (uint64_t c : by_gen_) s.push_back(double(c));
+  return s;
+}
+
+void CrushModel::restore(const std::vector<double>& s) {
+  if (s.size() < 5 || s[0] != 1.0 || s.size() != 5 + (size_t)s[4])
+    throw InputError("crushing state: malformed or unknown version");
+  assigned_ = s[1] != 0;
+  total_events_ = (uint64_t)s[2];
+  mass_lost_ = s[3];
+  by_gen_.assign((size_t)s[4], 0);
+  for (size_t g = 0; g < by_gen_.size(); ++g) by_gen_[g] = (uint64_t)s[5 + g];
+  events_.clear();
+}
+
+std::vector<uint64_t> particles_by_generation(const Particles& p) {
+  std::vector<uint64_t> c;
+  for (size_t k = 0; k < p.size(); ++k) {
+    if ((size_t)p.gen[k] >= c.size()) c.resize(p.gen[k] + 1, 0);
+    c[p.gen[k]]++;
+  }
+  return c;
+}
+
+double solid_mass(const Simulation& sim) {
+  double m = 0;
+  for (size_t k = 0; k < sim.p.size(); ++k)
+    m += sim.materials[sim.p.mat[k]].density * 4.0 / 3.0 * kPi * sim.p.r[k] * sim.p.r[k] * sim.p.r[k];
+  return m;
+}
+
+}  // namespace cp

@@ -1,0 +1,102 @@
+// Grain crushing (Ciantia et al. 2015, 2016 §2.1–2.3) as a step hook of the solver.
+// After each step (every check_interval steps) in ModelMode::Reference only, every grain–grain and grain–wall
+// contact is tested with the Russell–Muir Wood criterion (criterion.hpp); failed grains are replaced by the
+// fragments of a split pattern (splits.hpp). The non-crushable and elastic probe models never crush.
+//
+// Decisions (model-parameters.md §4 leaves them open):
+//  - the force tested is the normal contact force F_n = force . n (eq 5 is the Hertz radius of a normal load);
+//  - both grains of one contact may break in the same step; a grain breaks at most once per step;
+//  - failed grains are processed in ascending id order (fragment ids, and so all later draws, are then
+//    independent of memory order and thread count); with max_breaks_per_step = K, the K most overloaded grains
+//    (largest F/F_lim, ties by id) break and the others are tested again next check;
+//  - wall contacts count by default (walls_crush), with r' = r_ball and E' of eq 7 with the wall's modulus
+//    (a rigid wall gives E' = E/(1 - nu^2));
+//  - fragments keep the mother's velocity, spin and material, get generation + 1, fresh ids (sim.next_id++),
+//    fresh strength draws, and no contact history (histories are keyed by id);
+//  - grains with diameter < min_diameter (comminution limit) never break.
+// Masses here are true masses (material density, no density scaling).
+#pragma once
+#include <cstdint>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include "solver/crushing/splits.hpp"
+#include "solver/simulation.hpp"
+
+namespace cp {
+
+struct CrushParams {
+  double sigma_lim0 = 0;       // mean strength at d0 [Pa] (paper eq 2; to calibrate, model-parameters.md §1)
+  double d0 = 2e-3;            // reference diameter of eq 2 [m]
+  double m = 10;               // Weibull-like size-effect modulus of eq 2 [-]
+  double var = 0.35;           // coefficient of variation of sigma_lim [-]
+  std::string split = "14";    // "14" | "57" | "delete"
+  SplitOrientation orientation = SplitOrientation::Random;  // see the cascade note above
+  double min_diameter = 0;     // grains finer than this never break [m] (comminution limit)
+  uint64_t check_interval = 1; // steps between criterion checks
+  bool walls_crush = true;     // grain–wall contacts can break grains
+  uint64_t max_breaks_per_step = std::numeric_limits<uint64_t>::max();
+  void validate() const;       // throws InputError
+};
+
+struct CrushEvent {
+  uint64_t step = 0;
+  double time = 0;
+  uint64_t id = 0;            // mother id
+  int32_t generation = 0;     // mother's generation
+  Vec3 x = Vec3::Zero();      // mother centre
+  double radius = 0;          // mother radius
+  double force = 0;           // normal force that failed it [N] (NaN for forced breaks, break_grains)
+  double limit_force = 0;     // F_lim at that contact [N] (NaN for forced breaks)
+  double mother_mass = 0;     // [kg]
+  double mass_lost = 0;       // mother_mass (1 - retained volume fraction) [kg]
+  Eigen::Quaterniond rotation = Eigen::Quaterniond::Identity();  // orientation of the split
+};
+
+class CrushModel : public StepHook {
+ public:
+  explicit CrushModel(CrushParams prm);
+  const CrushParams& params() const { return prm_; }
+  const SplitPattern& pattern() const { return *pattern_; }
+
+  // Draw sigma_lim (eq 2) for every grain whose strength is 0. Called by after_step on its first run too.
+  void assign_strengths(Simulation& sim) const;
+  double draw(const Simulation& sim, uint64_t id, double radius) const;
+
+  void after_step(Simulation& sim) override;
+  // Break the grains with these ids now, whatever their strength (the "pure crushing" probe, paper §4.3).
+  // Unknown ids are ignored. Returns the number broken.
+  size_t break_grains(Simulation& sim, const std::vector<uint64_t>& ids);
+
+  const std::vector<CrushEvent>& events() const { return events_; }
+  void clear_events() { events_.clear(); }
+  uint64_t total_events() const { return total_events_; }
+  double mass_lost() const { return mass_lost_; }
+  // Events counted by the mother's generation (index 0: original grains broke).
+  const std::vector<uint64_t>& events_by_generation() const { return by_gen_; }
+
+  // Counters only (strengths live in Particles::strength, events are a log): [version, strengths_assigned,
+  // total_events, mass_lost, n_gen, by_gen...].
+  std::vector<double> save() const;
+  void restore(const std::vector<double>& s);  // throws InputError on a malformed vector
+
+ private:
+  struct Candidate { uint64_t id; size_t index; double force, limit; };
+  void apply(Simulation& sim, std::vector<Candidate> c);
+
+  CrushParams prm_;
+  const SplitPattern* pattern_;
+  bool assigned_ = false;
+  std::vector<CrushEvent> events_;
+  uint64_t total_events_ = 0;
+  double mass_lost_ = 0;
+  std::vector<uint64_t> by_gen_;
+};
+
+// Grains per generation (Table 2 of the paper: 1st generation = never broken, 2nd = fragments, ...).
+std::vector<uint64_t> particles_by_generation(const Particles& p);
+// Solid mass of the grains present (material density, no density scaling) [kg].
+double solid_mass(const Simulation& sim);
+
+}  // namespace cp
