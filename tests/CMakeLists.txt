@@ -36,3 +36,5 @@ add_executable(crushprobe_lammps_compare ${CMAKE_SOURCE_DIR}/bench/lammps_compar
 target_link_libraries(crushprobe_lammps_compare PRIVATE crushprobe_core)
 crushprobe_test(test_checkpoint integration)
 crushprobe_test(test_io unit)
+crushprobe_test(test_crushing_unit unit)
+crushprobe_test(test_crushing integration)

@@ -1,0 +1,244 @@
+// Crushing in runs: single grain between platens against the closed form, forced breaks, a small oedometric
+// test, thread invariance, and the non-crushable / elastic probe models.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numeric>
+
+#include "solver/crushing/criterion.hpp"
+#include "solver/crushing/crushing.hpp"
+#include "solver/crushing/grading.hpp"
+#include "test_util.hpp"
+
+using namespace cp;
+
+namespace {
+
+// The tiny confined specimen (300 grains at 1 MPa), built once per process.
+const Simulation& confined() {
+  static const Simulation s = cp::testing::confined_specimen(300, 1e6, 7, 0.35, 2000);
+  return s;
+}
+
+// sigma_lim0 = 6e8 Pa: mean strength 1.2 GPa at d = 0.2 mm, so that (model-parameters.md §1,
+// p_y ~ 2.4 sigma^3/E^2) crushing starts at a few MPa; in this specimen the first events come near 1.5 MPa.
+CrushParams oedometric_params() {
+  CrushParams prm;
+  prm.sigma_lim0 = 6e8;
+  return prm;
+}
+
+struct OedResult {
+  Simulation sim;
+  std::vector<CrushEvent> events;
+  uint64_t total = 0;
+  double lost = 0, m0 = 0;
+  size_t n0 = 0;
+};
+
+// Oedometric loading: sigma_z servo-ramped from the confinement to 10 MPa, lateral walls fixed.
+OedResult oedometric(ModelMode mode, int threads, uint64_t ramp = 40000, double sigma_lim0 = 6e8) {
+  OedResult r{confined()};
+  r.sim.prm.mode = mode;
+  r.sim.set_threads(threads);
+  CrushParams prm = oedometric_params();
+  prm.sigma_lim0 = sigma_lim0;
+  CrushModel cm(prm);
+  r.sim.hook = &cm;
+  r.m0 = solid_mass(r.sim);
+  r.n0 = r.sim.p.size();
+  Stage st;
+  st.axis[2].mode = AxisControl::Mode::Stress;
+  st.axis[2].target = 10e6;
+  st.ramp_steps = ramp;
+  st.min_steps = ramp;
+  st.max_steps = ramp + ramp / 8;
+  st.max_rate = 100;
+  st.check_interval = 1000;
+  r.sim.run_stage(st);
+  r.sim.hook = nullptr;
+  r.events = cm.events();
+  r.total = cm.total_events();
+  r.lost = cm.mass_lost();
+  EXPECT_EQ(std::accumulate(cm.events_by_generation().begin(), cm.events_by_generation().end(), uint64_t(0)), r.total);
+  return r;
+}
+
+}  // namespace
+
+// One grain squeezed between the z walls at constant closing speed breaks at the wall contact when the force
+// reaches F_lim = pi^3 sigma^3 (3 R/(4 E'))^2, E' = E/(1-nu^2) (rigid wall). Tolerance: the check runs once per
+// step, so the recorded force exceeds F_lim by at most one step's increment dF = 1.5 (F/U) v dt (Hertz
+// F ~ U^{3/2}), plus round-off.
+TEST(CrushRun, SingleGrainBetweenPlatensBreaksAtClosedForm) {
+  const double R = 1e-4, sigma = 5e8, v = 0.01;
+  Simulation sim;
+  sim.p.add(0, Vec3::Zero(), R, 0);
+  sim.p.strength[0] = sigma;
+  sim.wall_pos = {-2 * R, 2 * R, -2 * R, 2 * R, -R, R};
+  sim.init();
+  sim.control[2].mode = AxisControl::Mode::Strain;
+  sim.control[2].rate = 2 * v / sim.length(2);
+  CrushParams prm;
+  prm.sigma_lim0 = 1e9;  // unused: the strength is set
+  CrushModel cm(prm);
+  sim.hook = &cm;
+  const Material& m = sim.materials[0];
+  const double Ep = m.E() / (1 - m.nu * m.nu);
+  const double Flim = CrushCriterion::limit_force(sigma, R, Ep);
+  const double Ulim = std::pow(Flim / (4.0 / 3.0 * Ep * std::sqrt(R)), 2.0 / 3.0);
+  const double dt = sim.dt;
+  for (int k = 0; k < 200000 && cm.total_events() == 0; ++k) sim.step();
+  ASSERT_EQ(cm.total_events(), 1u);
+  const CrushEvent& e = cm.events()[0];
+  const double dF = 1.5 * Flim / Ulim * v * dt;
+  EXPECT_GE(e.force, Flim * (1 - 1e-12));
+  EXPECT_LE(e.force, Flim + dF * 1.01 + 1e-12 * Flim);
+  EXPECT_EQ(e.limit_force, Flim);
+  EXPECT_EQ(e.generation, 0);
+  // 14 fragments, inside the mother, new ids, generation 1, fresh strengths, mass accounted.
+  ASSERT_EQ(sim.p.size(), 14u);
+  double vol = 0;
+  for (size_t k = 0; k < 14; ++k) {
+    EXPECT_GE(sim.p.id[k], 1u);
+    EXPECT_EQ(sim.p.gen[k], 1);
+    EXPECT_GT(sim.p.strength[k], 0.0);
+    EXPECT_LE((sim.p.x[k] - e.x).norm() + sim.p.r[k], R * (1 + 1e-12));
+    vol += std::pow(sim.p.r[k], 3);
+  }
+  EXPECT_EQ(sim.next_id, 15u);
+  EXPECT_NEAR(vol / std::pow(R, 3), split_pattern("14").retained_volume(), 1e-13);
+  EXPECT_NEAR(solid_mass(sim) + cm.mass_lost(), e.mother_mass, 1e-13 * e.mother_mass);
+  EXPECT_LT(sim.dt, dt);  // smaller grains: the time step was updated
+  for (int k = 0; k < 100; ++k) sim.step();  // the fragments carry on (no NaN)
+  for (size_t k = 0; k < sim.p.size(); ++k) ASSERT_TRUE(sim.p.x[k].allFinite());
+}
+
+TEST(CrushRun, WallContactsCanBeExcluded) {
+  const double R = 1e-4;
+  Simulation sim;
+  sim.p.add(0, Vec3::Zero(), R, 0);
+  sim.p.strength[0] = 1e6;  // far below the force at the first contact
+  sim.wall_pos = {-2 * R, 2 * R, -2 * R, 2 * R, -0.99 * R, 0.99 * R};
+  sim.init();
+  CrushParams prm;
+  prm.sigma_lim0 = 1e9;
+  prm.walls_crush = false;
+  CrushModel cm(prm);
+  sim.hook = &cm;
+  for (int k = 0; k < 10; ++k) sim.step();
+  EXPECT_EQ(cm.total_events(), 0u);
+  prm.walls_crush = true;
+  CrushModel cm2(prm);
+  sim.hook = &cm2;
+  sim.step();
+  EXPECT_EQ(cm2.total_events(), 1u);
+}
+
+TEST(CrushRun, ForcedBreaksKeepCountsAndMass) {
+  for (const char* split : {"14", "57", "delete"}) {
+    Simulation sim = confined();
+    CrushParams prm = oedometric_params();
+    prm.split = split;
+    CrushModel cm(prm);
+    cm.assign_strengths(sim);
+    const size_t n0 = sim.p.size();
+    const double m0 = solid_mass(sim);
+    const uint64_t id0 = sim.next_id;
+    const std::vector<uint64_t> ids{5, 77, 123, 250, 77, 99999};  // a duplicate and an unknown id
+    EXPECT_EQ(cm.break_grains(sim, ids), 4u);
+    const size_t nf = cm.pattern().frags.size();
+    EXPECT_EQ(sim.p.size(), n0 - 4 + 4 * nf) << split;
+    EXPECT_EQ(sim.next_id, id0 + 4 * nf);
+    EXPECT_NEAR(solid_mass(sim) + cm.mass_lost(), m0, 1e-13 * m0) << split;
+    ASSERT_EQ(cm.events().size(), 4u);
+    for (size_t k = 1; k < 4; ++k) EXPECT_LT(cm.events()[k - 1].id, cm.events()[k].id);  // ascending ids
+    EXPECT_TRUE(std::isnan(cm.events()[0].force));
+    for (size_t k = 0; k < sim.p.size(); ++k) {
+      EXPECT_GT(sim.p.strength[k], 0.0);
+      if (sim.p.id[k] >= id0) EXPECT_EQ(sim.p.gen[k], 1);
+    }
+    // The solver continues: rebuilt lists, consistent masses, finite state.
+    sim.prm.mode = ModelMode::NonCrushable;
+    for (int k = 0; k < 200; ++k) sim.step();
+    const State s = sim.measure();
+    EXPECT_EQ(s.particles, sim.p.size());
+    for (size_t k = 0; k < sim.p.size(); ++k) ASSERT_TRUE(sim.p.x[k].allFinite());
+  }
+}
+
+TEST(CrushRun, OedometricLoadingCrushesAndKeepsAccounts) {
+  const OedResult r = oedometric(ModelMode::Reference, 1);
+  ASSERT_GT(r.total, 3u);
+  EXPECT_EQ(r.events.size(), r.total);
+  EXPECT_EQ(r.sim.p.size(), r.n0 + 13 * r.total);  // paper Table 2: N = N0 + 13 x events
+  EXPECT_NEAR(solid_mass(r.sim) + r.lost, r.m0, 1e-13 * r.m0);
+  double lost = 0;
+  for (const CrushEvent& e : r.events) {
+    lost += e.mass_lost;
+    EXPECT_GE(e.force, e.limit_force);
+  }
+  EXPECT_NEAR(lost, r.lost, 1e-15 * r.m0);
+  EXPECT_GT(r.sim.wall_stress(2), 2e6);
+  // The grading changed: finer grains appear and the grading index grows.
+  const double ig0 = grading_index(confined(), 0.0), ig = grading_index(r.sim, r.lost);
+  EXPECT_GT(ig, ig0);
+  const GradingCurve c0 = current_grading(confined(), 0.0), c = current_grading(r.sim, r.lost);
+  EXPECT_LT(c.d_split, c0.d_split);
+  const std::vector<uint64_t> g = particles_by_generation(r.sim.p);
+  ASSERT_GE(g.size(), 2u);
+  EXPECT_EQ(g[0], r.n0 - r.events.size() + std::count_if(r.events.begin(), r.events.end(), [](const CrushEvent& e) {
+                    return e.generation > 0;
+                  }));
+}
+
+TEST(CrushRun, SameEventsWithOneAndTwoThreads) {
+  // Weaker grains so that events come within a short run (two threads on a loaded machine are slow).
+  const OedResult a = oedometric(ModelMode::Reference, 1, 3000, 4.5e8), b = oedometric(ModelMode::Reference, 2, 3000, 4.5e8);
+  ASSERT_GT(a.total, 2u);
+  ASSERT_EQ(a.events.size(), b.events.size());
+  for (size_t k = 0; k < a.events.size(); ++k) {
+    EXPECT_EQ(a.events[k].id, b.events[k].id);
+    EXPECT_EQ(a.events[k].step, b.events[k].step);
+    EXPECT_EQ(a.events[k].force, b.events[k].force);
+  }
+  ASSERT_EQ(a.sim.p.size(), b.sim.p.size());
+  for (size_t k = 0; k < a.sim.p.size(); ++k) ASSERT_EQ(a.sim.p.x[k], b.sim.p.x[k]);
+}
+
+TEST(CrushRun, NonCrushableAndElasticModelsNeverCrush) {
+  for (ModelMode mode : {ModelMode::NonCrushable, ModelMode::Elastic}) {
+    const OedResult r = oedometric(mode, 1, 20000);
+    EXPECT_EQ(r.total, 0u) << to_string(mode);
+    EXPECT_EQ(r.sim.p.size(), r.n0);
+  }
+}
+
+TEST(CrushRun, CheckIntervalAndBreakCap) {
+  // sigma_lim0 = 2e8: dozens of grains are over their limit at 1 MPa.
+  Simulation sim = confined();
+  CrushParams prm;
+  prm.sigma_lim0 = 2e8;
+  prm.check_interval = 4;
+  prm.max_breaks_per_step = 3;
+  CrushModel cm(prm);
+  sim.hook = &cm;
+  while (sim.step_count % 4 != 3) sim.step();
+  EXPECT_EQ(cm.total_events(), 0u);  // no check off the interval
+  // The three most overloaded grains of the check step, processed in ascending id order.
+  Simulation probe = sim;
+  probe.hook = nullptr;
+  probe.step();
+  CrushModel all(CrushParams{.sigma_lim0 = 2e8});
+  all.after_step(probe);
+  ASSERT_GT(all.total_events(), 3u);
+  std::vector<CrushEvent> ev = all.events();
+  std::sort(ev.begin(), ev.end(), [](const CrushEvent& a, const CrushEvent& b) {
+    return a.force / a.limit_force > b.force / b.limit_force;
+  });
+  std::vector<uint64_t> top{ev[0].id, ev[1].id, ev[2].id};
+  std::sort(top.begin(), top.end());
+  sim.step();
+  ASSERT_EQ(cm.total_events(), 3u);
+  for (size_t k = 0; k < 3; ++k) EXPECT_EQ(cm.events()[k].id, top[k]);
+}
