@@ -14,6 +14,10 @@
 //  - fragments keep the mother's velocity, spin and material, get generation + 1, fresh ids (sim.next_id++),
 //    fresh strength draws, and no contact history (histories are keyed by id);
 //  - grains with diameter < min_diameter (comminution limit) never break.
+// Cascade note: with the "global" orientation, a grain failing at a wall (or at a contact along a split axis)
+// leaves an axis fragment with the mother's overlap; it then carries sqrt(0.414) of the force against ~0.38 of
+// the limit (eq 2 with m = 10) and fails on the next check, down to min_diameter. The default "random"
+// orientation makes that exact alignment improbable; with "global", set min_diameter.
 // Masses here are true masses (material density, no density scaling).
 #pragma once
 #include <cstdint>
