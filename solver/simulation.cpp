@@ -264,7 +264,7 @@ void Simulation::build_neighbours() {
     wall_shear[wl].assign(n, Vec3::Zero());
     for (size_t k = 0; k < n; ++k) {
       size_t o = k;
-      if (reordered) o = old_index.empty() ? SIZE_MAX : old_index[k];
+      if (!old_index.empty()) o = old_index[k];  // no earlier build: wall_shear is in the current order
       if (o != SIZE_MAX && o < old_ws[wl].size()) wall_shear[wl][k] = old_ws[wl][o];
     }
     wc_[wl].clear();

@@ -5,6 +5,7 @@
 #pragma once
 #include <array>
 #include <functional>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -70,6 +71,11 @@ class Simulation;
 struct StepHook {
   virtual ~StepHook() = default;
   virtual void after_step(Simulation& sim) = 0;
+  // Probes branch many runs from one state: each branch gets its own copy of the hook.
+  virtual std::unique_ptr<StepHook> clone() const { return nullptr; }
+  virtual uint64_t event_count() const { return 0; }   // e.g. crushing events so far
+  virtual double mass_lost() const { return 0; }       // [kg] removed from the model so far
+  virtual std::vector<uint64_t> event_ids() const { return {}; }  // ids of the grains that broke, in order
 };
 
 struct State {

@@ -1,0 +1,232 @@
+#include "app/jobs.hpp"
+
+#include <fmt/core.h>
+
+#include <chrono>
+#include <filesystem>
+#include <set>
+#include <sstream>
+
+#include "solver/io/checkpoint.hpp"
+#include "solver/io/history.hpp"
+#include "solver/io/lammps_io.hpp"
+#include "probes/envelope.hpp"
+#include <toml++/toml.h>
+#include <cstdlib>
+
+namespace cp {
+
+namespace {
+double now_s() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+}  // namespace
+
+void Progress::begin(const std::string& name, uint64_t max) {
+  stage = name;
+  max_steps = max;
+  t_start = now_s();
+  last_print = -1;
+}
+
+void Progress::report(const Simulation& sim, const State& s, double target) {
+  const double t = now_s();
+  if (last_print >= 0 && t - last_print < 1.0) return;
+  last_print = t;
+  double err = 0;
+  for (int a = 0; a < 3; ++a) err = std::max(err, target > 0 ? std::abs(s.stress[a] - target) / target : 0.0);
+  const double rate = (t - t_start) > 0 ? 1.0 : 0.0;
+  (void)rate;
+  fmt::print(stderr,
+             "[{}] step {:>8}  t={:.3e}s  s=({:.3f},{:.3f},{:.3f}) MPa  err={:5.2f}%  ufr={:.1e}  n={:.4f}  Z={:.2f}  "
+             "elapsed {:.0f}s (limit {} steps)\n",
+             stage, s.step, s.time, s.stress[0] * 1e-6, s.stress[1] * 1e-6, s.stress[2] * 1e-6, 100 * err, s.ufr,
+             s.porosity, s.coordination, t - t_start, max_steps);
+  (void)sim;
+}
+
+Simulation prepare_specimen(const JobConfig& c, HistoryWriter* hist) {
+  Simulation sim;
+  if (!c.checkpoint.empty()) {
+    read_checkpoint(sim, c.checkpoint);
+    sim.prm.threads = c.threads;
+    sim.init();
+    return sim;
+  }
+  sim.materials[0] = c.material;
+  sim.wall_material = c.walls;
+  sim.prm = c.solver;
+  generate_specimen(sim, c.specimen);
+  sim.prm.seed = c.specimen.seed;
+  sim.init();
+  Progress pg;
+  const double P = c.confinement.pressure;
+  auto cb = [&](const Simulation& s, const State& m) {
+    pg.report(s, m, P);
+    if (hist) hist->add(pg.stage, m);
+  };
+  Stage comp = isotropic_stage(P, c.confinement.friction, c.confinement.max_steps);
+  comp.name = "compaction";
+  comp.max_rate = c.confinement.max_rate;
+  comp.ufr_tol = c.confinement.hold_ufr;
+  comp.check_interval = c.progress_interval;
+  pg.begin(comp.name, comp.max_steps);
+  StageResult r1 = sim.run_stage(comp, cb);
+  fmt::print(stderr, "[compaction] {} after {} steps\n", r1.reason, r1.steps);
+  Stage hold = isotropic_stage(P, -1, c.confinement.max_steps);
+  hold.name = "hold";
+  hold.ufr_tol = c.confinement.hold_ufr;
+  hold.check_interval = c.progress_interval;
+  pg.begin(hold.name, hold.max_steps);
+  StageResult r2 = sim.run_stage(hold, cb);
+  fmt::print(stderr, "[hold] {} after {} steps\n", r2.reason, r2.steps);
+  return sim;
+}
+
+static std::map<std::string, std::string> provenance(const JobConfig& c) {
+  return {{"job_source", c.source}, {"job_kind", c.kind}, {"config", c.raw}};
+}
+
+// [envelope] and [probe] sections of the job file.
+static EnvelopeSpec envelope_spec(const JobConfig& c) {
+  EnvelopeSpec e;
+  e.threads = c.threads;
+  const toml::table root = toml::parse(c.raw, c.source);
+  auto fail = [&](const std::string& k, const std::string& w) { throw InputError(c.source + ": key '" + k + "': " + w); };
+  auto num = [&](const std::string& k, double d) {
+    auto n = root.at_path(k);
+    if (!n) return d;
+    if (auto v = n.value<double>()) return *v;
+    fail(k, "expected a number");
+  };
+  auto str = [&](const std::string& k, const std::string& d) {
+    auto n = root.at_path(k);
+    if (!n) return d;
+    if (auto v = n.value<std::string>()) return *v;
+    fail(k, "expected a string");
+  };
+  static const std::set<std::string> known = {"envelope.directions", "envelope.first_deg", "probe.magnitude",
+      "probe.magnitude_of", "probe.convention", "probe.ramp_steps", "probe.max_hold_steps", "probe.stress_tol",
+      "probe.ufr_tol", "probe.strain_rate_tol", "probe.check_interval"};
+  for (const char* sec : {"envelope", "probe"})
+    if (auto t = root[sec].as_table())
+      for (auto&& [k, v] : *t)
+        if (!known.count(std::string(sec) + "." + std::string(k.str()))) fail(std::string(sec) + "." + std::string(k.str()), "unknown key");
+  e.directions = (int)num("envelope.directions", e.directions);
+  if (e.directions < 1) fail("envelope.directions", "must be >= 1");
+  e.first_deg = num("envelope.first_deg", e.first_deg);
+  ProbeSpec& p = e.probe;
+  p.magnitude = num("probe.magnitude", p.magnitude);
+  if (!(p.magnitude > 0)) fail("probe.magnitude", "must be > 0");
+  p.magnitude_of = str("probe.magnitude_of", p.magnitude_of);
+  if (p.magnitude_of != "p" && p.magnitude_of != "sigma1" && p.magnitude_of != "absolute")
+    fail("probe.magnitude_of", "must be p, sigma1 or absolute");
+  p.convention = str("probe.convention", p.convention);
+  if (p.convention != "rendulic" && p.convention != "xz") fail("probe.convention", "must be rendulic or xz");
+  p.ramp_steps = (uint64_t)num("probe.ramp_steps", (double)p.ramp_steps);
+  p.max_hold_steps = (uint64_t)num("probe.max_hold_steps", (double)p.max_hold_steps);
+  p.stress_tol = num("probe.stress_tol", p.stress_tol);
+  p.ufr_tol = num("probe.ufr_tol", p.ufr_tol);
+  p.strain_rate_tol = num("probe.strain_rate_tol", p.strain_rate_tol);
+  p.check_interval = (uint64_t)num("probe.check_interval", (double)p.check_interval);
+  if (p.check_interval < 1) fail("probe.check_interval", "must be >= 1");
+  return e;
+}
+
+int run_job(const JobConfig& c) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  fs::create_directories(c.output, ec);
+  if (ec) throw InputError(c.source + ": key 'job.output': cannot create directory '" + c.output + "'");
+  const double t0 = now_s();
+  if (c.kind == "prepare") {
+    HistoryWriter hist(c.output + "/history");
+    Simulation sim = prepare_specimen(c, &hist);
+    hist.write();
+    write_checkpoint(sim, c.output + "/confined.h5", provenance(c));
+    write_lammps_data(sim, c.output + "/confined.data");
+    write_lammps_dump(sim, c.output + "/confined.dump", false);
+    const State s = sim.measure();
+    fmt::print("specimen: {} grains, cube {:.3f} x {:.3f} x {:.3f} mm, density scaling {}\n", s.particles,
+               s.length[0] * 1e3, s.length[1] * 1e3, s.length[2] * 1e3, sim.prm.density_scale);
+    fmt::print("stress (MPa): sx {:.4f}  sy {:.4f}  sz {:.4f}\n", s.stress[0] * 1e-6, s.stress[1] * 1e-6, s.stress[2] * 1e-6);
+    fmt::print("porosity {:.4f}  coordination {:.3f} (mechanical {:.3f})  ufr {:.2e}  contacts {}\n", s.porosity,
+               s.coordination, s.mech_coordination, s.ufr, s.contacts);
+    fmt::print("steps {}  simulated time {:.4e} s  dt {:.3e} s  wall-clock {:.1f} s\n", s.step, s.time, sim.dt, now_s() - t0);
+    fmt::print("wrote {}/confined.h5, confined.data, confined.dump, history.csv, history.h5\n", c.output);
+    return 0;
+  }
+  if (c.kind == "envelope") {
+    EnvelopeSpec es = envelope_spec(c);
+    HistoryWriter hist(c.output + "/history");
+    Simulation sim = prepare_specimen(c, &hist);
+    hist.write();
+    write_checkpoint(sim, c.output + "/initial.h5", provenance(c));
+    sim.prm.threads = 1;
+    const double tp = now_s();
+    const Envelope env = run_envelope(sim, es, sim.hook, [&](int done, int total) {
+      const double el = now_s() - tp;
+      fmt::print(stderr, "[envelope] probes {}/{}  elapsed {:.0f}s  ETA {:.0f}s\n", done, total, el,
+                 el / done * (total - done));
+    });
+    ResultsTable t = env.table();
+    t.attrs["density_scale"] = fmt::format("{}", sim.prm.density_scale);
+    t.attrs["damping"] = fmt::format("{}", sim.prm.damping);
+    t.write(c.output + "/envelope");
+    env.summary().write(c.output + "/envelope_summary");
+    const State s = sim.measure();
+    fmt::print("initial state: {} grains, s = ({:.3f}, {:.3f}, {:.3f}) MPa, porosity {:.4f}\n", s.particles,
+               s.stress[0] * 1e-6, s.stress[1] * 1e-6, s.stress[2] * 1e-6, s.porosity);
+    const ResultsTable sm = env.summary();
+    const char* names[4] = {"total", "elastic", "plastic-uncrushable", "plastic-crushing"};
+    for (int k = 0; k < 4; ++k)
+      fmt::print("{:>20}: flow direction {:7.1f} deg (scatter {:5.1f}, {} probes), cosine fit A={:.3e} a0={:.1f} deg\n",
+                 names[k], sm.cols[7][k], sm.cols[8][k], (int)sm.cols[9][k], sm.cols[1][k], sm.cols[3][k]);
+    fmt::print("{} probes in {:.1f} s ({:.2f} s per probe); total wall-clock {:.1f} s\n", 3 * es.directions,
+               now_s() - tp, (now_s() - tp) / (3 * es.directions), now_s() - t0);
+    const std::string plot = std::string(CRUSHPROBE_SOURCE_DIR) + "/paper_figures/plot_envelope.py";
+    const std::string cmd = "/usr/bin/python3 '" + plot + "' '" + c.output + "/envelope.csv' '" + c.output + "/envelope.png'";
+    if (std::system(cmd.c_str()) == 0) fmt::print("wrote {}/envelope.png\n", c.output);
+    else fmt::print(stderr, "plot skipped: '{}' failed\n", cmd);
+    fmt::print("wrote {}/envelope.csv, envelope.h5, envelope_summary.csv, initial.h5, history.csv\n", c.output);
+    return 0;
+  }
+  throw InputError(c.source + ": key 'job.kind': '" + c.kind + "' is not available in this build yet");
+}
+
+int run_bench(const std::string& preset, double pressure, uint64_t steps, const std::string& threads,
+              const std::string& checkpoint) {
+  JobConfig c = parse_config(default_config_text(), "<embedded default>");
+  c.specimen.n_grains = preset_grains(preset);
+  c.specimen.preset = preset;
+  c.confinement.pressure = pressure;
+  c.checkpoint = checkpoint;
+  c.threads = c.solver.threads = 1;
+  Simulation base = prepare_specimen(c, nullptr);
+  std::stringstream ss(threads);
+  std::string tok;
+  fmt::print("bench: {} grains at {:.2f} MPa, dt {:.3e} s, skin {:.3e} m, {} steps, servo holding all walls\n",
+             base.p.size(), pressure * 1e-6, base.dt, base.skin(), steps);
+  double first = 0;
+  while (std::getline(ss, tok, ',')) {
+    const int nt = std::stoi(tok);
+    Simulation s = base;
+    s.set_threads(nt);
+    Stage hold = isotropic_stage(pressure, -1, steps);
+    hold.min_steps = steps;
+    hold.check_interval = steps;
+    s.run_stage(Stage{hold});  // warm-up: caches, neighbour lists
+    const uint64_t rb0 = s.rebuilds();
+    const double t = now_s();
+    s.run_stage(hold);
+    const double el = now_s() - t;
+    const State m = s.measure();
+    const double ps = double(s.p.size()) * steps / el;
+    if (first == 0) first = ps;
+    fmt::print("threads {}: {:.3e} particle-steps/s, {:.3e} contact-steps/s, {:.1f} us/step, {} rebuilds, speed-up {:.2f}\n",
+               nt, ps, double(m.contacts) * steps / el, 1e6 * el / steps, s.rebuilds() - rb0, ps / first);
+  }
+  return 0;
+}
+
+}  // namespace cp

@@ -1,0 +1,25 @@
+// The jobs the crushprobe program runs (one per [job].kind), shared by the CLI subcommands.
+#pragma once
+#include <string>
+
+#include "solver/config.hpp"
+
+namespace cp {
+
+// Prints progress lines (stage, step, simulated time, stress error, ETA bound) at most once per second.
+struct Progress {
+  std::string stage;
+  uint64_t max_steps = 0;
+  double t_start = 0, last_print = -1;
+  void begin(const std::string& name, uint64_t max_steps);
+  void report(const Simulation& sim, const State& s, double target_stress);
+};
+
+// Generate the specimen of `c` (or load c.checkpoint) and confine it isotropically; returns the simulation.
+Simulation prepare_specimen(const JobConfig& c, class HistoryWriter* hist);
+
+int run_job(const JobConfig& c);
+int run_bench(const std::string& preset, double pressure, uint64_t steps, const std::string& threads,
+              const std::string& checkpoint);
+
+}  // namespace cp

@@ -1,0 +1,200 @@
+#include "probes/envelope.hpp"
+
+#include <gsl/gsl_blas.h>
+#include <gsl/gsl_multifit_nlinear.h>
+
+#include <algorithm>
+#include <cmath>
+#include <gsl/gsl_errno.h>
+
+namespace cp {
+
+namespace {
+struct FitData {
+  const std::vector<double>* a;
+  const std::vector<double>* y;
+};
+double model(const gsl_vector* x, double a) {
+  const double A = gsl_vector_get(x, 0), a0 = gsl_vector_get(x, 1), B = gsl_vector_get(x, 2);
+  return std::max(0.0, A * std::cos(a - a0) + B);
+}
+int fit_f(const gsl_vector* x, void* p, gsl_vector* f) {
+  auto* d = static_cast<FitData*>(p);
+  for (size_t i = 0; i < d->a->size(); ++i) gsl_vector_set(f, i, model(x, (*d->a)[i]) - (*d->y)[i]);
+  return GSL_SUCCESS;
+}
+int fit_df(const gsl_vector* x, void* p, gsl_matrix* J) {
+  auto* d = static_cast<FitData*>(p);
+  const double A = gsl_vector_get(x, 0), a0 = gsl_vector_get(x, 1), B = gsl_vector_get(x, 2);
+  for (size_t i = 0; i < d->a->size(); ++i) {
+    const double a = (*d->a)[i], on = (A * std::cos(a - a0) + B) > 0 ? 1.0 : 0.0;
+    gsl_matrix_set(J, i, 0, on * std::cos(a - a0));
+    gsl_matrix_set(J, i, 1, on * A * std::sin(a - a0));
+    gsl_matrix_set(J, i, 2, on);
+  }
+  return GSL_SUCCESS;
+}
+}  // namespace
+
+CosineFit fit_truncated_cosine(const std::vector<double>& alpha_deg, const std::vector<double>& y) {
+  CosineFit out;
+  const size_t n = y.size();
+  if (n < 4 || *std::max_element(y.begin(), y.end()) <= 0) return out;  // nothing to fit (e.g. no crushing)
+  gsl_set_error_handler_off();  // GSL reports through status codes; never abort the campaign
+  std::vector<double> a(n);
+  for (size_t i = 0; i < n; ++i) a[i] = alpha_deg[i] * kPi / 180.0;
+  // Start: amplitude and phase of the first Fourier harmonic.
+  double c = 0, s = 0, m = 0;
+  for (size_t i = 0; i < n; ++i) c += y[i] * std::cos(a[i]), s += y[i] * std::sin(a[i]), m += y[i];
+  double x0[3] = {2 * std::hypot(c, s) / n, std::atan2(s, c), m / n - std::hypot(c, s) / n};
+  FitData d{&a, &y};
+  gsl_multifit_nlinear_fdf fdf;
+  fdf.f = fit_f;
+  fdf.df = fit_df;
+  fdf.fvv = nullptr;
+  fdf.n = n;
+  fdf.p = 3;
+  fdf.params = &d;
+  gsl_multifit_nlinear_parameters prm = gsl_multifit_nlinear_default_parameters();
+  gsl_multifit_nlinear_workspace* w = gsl_multifit_nlinear_alloc(gsl_multifit_nlinear_trust, &prm, n, 3);
+  gsl_vector_view xv = gsl_vector_view_array(x0, 3);
+  gsl_multifit_nlinear_init(&xv.vector, &fdf, w);
+  int info = 0;
+  const int status = gsl_multifit_nlinear_driver(200, 1e-10, 1e-10, 1e-10, nullptr, nullptr, &info, w);
+  gsl_matrix* J = gsl_multifit_nlinear_jac(w);
+  gsl_matrix* cov = gsl_matrix_alloc(3, 3);
+  const int cstat = gsl_multifit_nlinear_covar(J, 0.0, cov);
+  double chi = gsl_blas_dnrm2(gsl_multifit_nlinear_residual(w));
+  const double dof = n > 3 ? double(n - 3) : 1.0, scale = chi * chi / dof;
+  const gsl_vector* x = gsl_multifit_nlinear_position(w);
+  out.A = gsl_vector_get(x, 0);
+  out.a0_deg = std::fmod(gsl_vector_get(x, 1) * 180.0 / kPi + 720.0, 360.0);
+  out.B = gsl_vector_get(x, 2);
+  if (out.A < 0) {  // same curve, positive amplitude
+    out.A = -out.A;
+    out.a0_deg = std::fmod(out.a0_deg + 180.0, 360.0);
+  }
+  out.sA = std::sqrt(std::max(0.0, scale * gsl_matrix_get(cov, 0, 0)));
+  out.sa0_deg = std::sqrt(std::max(0.0, scale * gsl_matrix_get(cov, 1, 1))) * 180.0 / kPi;
+  out.sB = std::sqrt(std::max(0.0, scale * gsl_matrix_get(cov, 2, 2)));
+  out.ok = status == GSL_SUCCESS && cstat == GSL_SUCCESS;
+  if (cstat != GSL_SUCCESS) out.sA = out.sa0_deg = out.sB = std::nan("");
+  gsl_matrix_free(cov);
+  gsl_multifit_nlinear_free(w);
+  return out;
+}
+
+FlowDirection flow_direction(const std::vector<double>& der, const std::vector<double>& dez, double threshold) {
+  FlowDirection f;
+  double mx = 0;
+  for (size_t i = 0; i < der.size(); ++i) mx = std::max(mx, std::hypot(der[i], dez[i]));
+  if (mx <= 0) return f;
+  double C = 0, S = 0, W = 0;
+  for (size_t i = 0; i < der.size(); ++i) {
+    const double m = std::hypot(der[i], dez[i]);
+    if (m < threshold * mx) continue;
+    C += der[i];  // magnitude-weighted unit vectors = the vectors themselves
+    S += dez[i];
+    W += m;
+    ++f.used;
+  }
+  f.mean_deg = angle_deg(S, C);
+  const double R = std::min(1.0, std::hypot(C, S) / W);
+  f.scatter_deg = std::sqrt(-2.0 * std::log(std::max(R, 1e-300))) * 180.0 / kPi;  // circular std
+  return f;
+}
+
+Envelope run_envelope(const Simulation& start, const EnvelopeSpec& spec, const StepHook* crush, const ProbeProgress& progress) {
+  if (spec.directions < 1) throw InputError("envelope.directions must be >= 1");
+  Envelope env;
+  env.probes.resize(spec.directions);
+  const ModelMode modes[3] = {ModelMode::Reference, ModelMode::NonCrushable, ModelMode::Elastic};
+  const bool on[3] = {spec.run_reference, spec.run_noncrushable, spec.run_elastic};
+  std::vector<std::pair<int, int>> jobs;  // (direction, model)
+  for (int d = 0; d < spec.directions; ++d)
+    for (int m = 0; m < 3; ++m)
+      if (on[m]) jobs.emplace_back(d, m);
+  int done = 0;
+#pragma omp parallel for schedule(dynamic, 1) num_threads(spec.threads)
+  for (size_t j = 0; j < jobs.size(); ++j) {
+    const auto [d, m] = jobs[j];
+    ProbeSpec ps = spec.probe;
+    ps.alpha_deg = spec.first_deg + 360.0 * d / spec.directions;
+    ProbeResult r = run_probe(start, ps, modes[m], crush);
+#pragma omp critical
+    {
+      ParallelProbe& pp = env.probes[d];
+      (m == 0 ? pp.ref : m == 1 ? pp.ep : pp.el) = std::move(r);
+      ++done;
+      if (progress) progress(done, (int)jobs.size());
+    }
+  }
+  return env;
+}
+
+ResultsTable Envelope::table() const {
+  ResultsTable t;
+  auto col = [&](const std::string& name, auto fn) {
+    std::vector<double> v;
+    for (const auto& p : probes) v.push_back(fn(p));
+    t.add(name, v);
+  };
+  col("alpha_sigma_deg", [](const ParallelProbe& p) { return p.ref.alpha_deg; });
+  col("dsigma_x", [](const ParallelProbe& p) { return p.ref.dsigma[0]; });
+  col("dsigma_z", [](const ParallelProbe& p) { return p.ref.dsigma[2]; });
+  const char* tag[3] = {"ref", "ep", "e"};
+  for (int m = 0; m < 3; ++m) {
+    auto get = [m](const ParallelProbe& p) -> const ProbeResult& { return m == 0 ? p.ref : m == 1 ? p.ep : p.el; };
+    const std::string s = tag[m];
+    col("de_x_" + s, [&](const ParallelProbe& p) { return get(p).dstrain[0]; });
+    col("de_y_" + s, [&](const ParallelProbe& p) { return get(p).dstrain[1]; });
+    col("de_z_" + s, [&](const ParallelProbe& p) { return get(p).dstrain[2]; });
+    col("de_r_" + s, [&](const ParallelProbe& p) { return get(p).der(); });
+    col("alpha_de_" + s + "_deg", [&](const ParallelProbe& p) { return get(p).alpha_strain_rendulic(); });
+    col("events_" + s, [&](const ParallelProbe& p) { return (double)get(p).crush_events; });
+    col("mass_lost_" + s, [&](const ParallelProbe& p) { return get(p).mass_lost_fraction; });
+    col("equilibrated_" + s, [&](const ParallelProbe& p) { return (double)get(p).equilibrated; });
+    col("overshoot_" + s, [&](const ParallelProbe& p) { return (double)get(p).overshoot; });
+    col("steps_" + s, [&](const ParallelProbe& p) { return (double)get(p).steps; });
+  }
+  auto rz = [](const std::array<double, 3>& e) { return std::array<double, 2>{std::sqrt(2.0) * 0.5 * (e[0] + e[1]), e[2]}; };
+  col("de_r_pu", [&](const ParallelProbe& p) { return rz(p.de_pu())[0]; });
+  col("de_z_pu", [&](const ParallelProbe& p) { return rz(p.de_pu())[1]; });
+  col("de_r_pc", [&](const ParallelProbe& p) { return rz(p.de_pc())[0]; });
+  col("de_z_pc", [&](const ParallelProbe& p) { return rz(p.de_pc())[1]; });
+  t.attrs["angle_convention"] = probes.empty() ? "" : probes[0].ref.convention +
+                                " (rendulic: alpha = atan(dz/dr), dr = sqrt(2) dx, paper eqs 9-10; xz: atan(dz/dx))";
+  t.attrs["strain_sign"] = "compression positive";
+  return t;
+}
+
+ResultsTable Envelope::summary() const {
+  std::vector<double> a, mag[4], r[4], z[4];
+  for (const auto& p : probes) {
+    a.push_back(p.ref.alpha_deg);
+    const std::array<double, 3> v[4] = {p.de(), p.de_e(), p.de_pu(), p.de_pc()};
+    for (int k = 0; k < 4; ++k) {
+      r[k].push_back(std::sqrt(2.0) * 0.5 * (v[k][0] + v[k][1]));
+      z[k].push_back(v[k][2]);
+      mag[k].push_back(std::hypot(r[k].back(), z[k].back()));
+    }
+  }
+  ResultsTable t;
+  const char* names[4] = {"total", "elastic", "plastic_uncrushable", "plastic_crushing"};
+  std::vector<double> A, sA, a0, sa0, B, sB, flow, sflow, used, kind;
+  for (int k = 0; k < 4; ++k) {
+    const CosineFit f = fit_truncated_cosine(a, mag[k]);
+    const FlowDirection fd = flow_direction(r[k], z[k]);
+    kind.push_back(k);
+    A.push_back(f.A), sA.push_back(f.sA), a0.push_back(f.a0_deg), sa0.push_back(f.sa0_deg), B.push_back(f.B), sB.push_back(f.sB);
+    flow.push_back(fd.mean_deg), sflow.push_back(fd.scatter_deg), used.push_back(fd.used);
+    t.attrs[std::string("component_") + std::to_string(k)] = names[k];
+  }
+  t.add("component", kind);
+  t.add("fit_A", A), t.add("fit_A_err", sA), t.add("fit_alpha0_deg", a0), t.add("fit_alpha0_err_deg", sa0);
+  t.add("fit_B", B), t.add("fit_B_err", sB);
+  t.add("flow_direction_deg", flow), t.add("flow_scatter_deg", sflow), t.add("flow_probes_used", used);
+  return t;
+}
+
+}  // namespace cp

@@ -1,0 +1,48 @@
+// Response envelopes (paper §3.1, Figs 6–7): N stress-probe directions, each run as a parallel probe on the
+// reference, non-crushable and elastic models; magnitudes and directions of every strain component
+// (eqs 10, 18); truncated-cosine fits of magnitude vs direction (Calvetti et al. 2003) and the plastic flow
+// direction of each mechanism with its scatter.
+#pragma once
+#include <string>
+#include <vector>
+
+#include "probes/probe.hpp"
+#include "probes/results_table.hpp"
+
+namespace cp {
+
+struct EnvelopeSpec {
+  int directions = 16;
+  double first_deg = 0;
+  ProbeSpec probe;
+  bool run_reference = true, run_noncrushable = true, run_elastic = true;
+  int threads = 1;  // probes run concurrently, each single-threaded: results do not depend on it
+};
+
+// Truncated cosine y(a) = max(0, A cos(a - a0) + B), fitted by GSL nonlinear least squares.
+struct CosineFit {
+  double A = 0, a0_deg = 0, B = 0;
+  double sA = 0, sa0_deg = 0, sB = 0;  // standard errors from the covariance, scaled by the residual variance
+  bool ok = false;
+};
+CosineFit fit_truncated_cosine(const std::vector<double>& alpha_deg, const std::vector<double>& y);
+
+// Mean direction of a set of strain vectors (Rendulic plane), weighted by magnitude, over the probes whose
+// magnitude exceeds `threshold` x the largest; scatter is the weighted circular standard deviation.
+struct FlowDirection {
+  double mean_deg = 0, scatter_deg = 0;
+  int used = 0;
+};
+FlowDirection flow_direction(const std::vector<double>& der, const std::vector<double>& dez, double threshold = 0.1);
+
+struct Envelope {
+  std::vector<ParallelProbe> probes;
+  ResultsTable table() const;          // one row per direction
+  ResultsTable summary() const;        // fits and flow directions
+};
+
+using ProbeProgress = std::function<void(int done, int total)>;
+Envelope run_envelope(const Simulation& start, const EnvelopeSpec& spec, const StepHook* crush,
+                      const ProbeProgress& progress = {});
+
+}  // namespace cp

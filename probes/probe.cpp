@@ -1,0 +1,126 @@
+#include "probes/probe.hpp"
+
+#include <cmath>
+
+namespace cp {
+
+double angle_deg(double y, double x) {
+  double a = std::atan2(y, x) * 180.0 / kPi;
+  if (a < 0) a += 360.0;
+  return a;
+}
+
+double ProbeResult::alpha_strain_rendulic() const { return angle_deg(dez(), der()); }
+double ProbeResult::alpha_strain_xz() const { return angle_deg(dstrain[2], 0.5 * (dstrain[0] + dstrain[1])); }
+
+std::array<double, 3> probe_increment(const ProbeSpec& p, const State& s) {
+  double mag = p.magnitude;
+  if (p.magnitude_of == "p") mag *= s.mean_stress();
+  else if (p.magnitude_of == "sigma1") mag *= std::max({s.stress[0], s.stress[1], s.stress[2]});
+  else if (p.magnitude_of != "absolute") throw InputError("probe.magnitude_of must be absolute, p or sigma1");
+  const double a = p.alpha_deg * kPi / 180.0;
+  double dsx, dsz;
+  if (p.convention == "rendulic") {
+    // eq 8-9: |ds| = sqrt(dsr^2 + dsz^2), dsr = sqrt(2) dsx = sqrt(2) dsy
+    dsz = mag * std::sin(a);
+    dsx = mag * std::cos(a) / std::sqrt(2.0);
+  } else if (p.convention == "xz") {
+    // alpha = atan(dsz/dsx) with the same norm |ds| = sqrt(2 dsx^2 + dsz^2)
+    const double c = std::cos(a), sn = std::sin(a);
+    const double k = mag / std::sqrt(2 * c * c + sn * sn);
+    dsx = k * c;
+    dsz = k * sn;
+  } else {
+    throw InputError("probe.convention must be rendulic or xz");
+  }
+  return {dsx, dsx, dsz};
+}
+
+ProbeResult run_probe(const Simulation& start, const ProbeSpec& spec, ModelMode mode, const StepHook* crush) {
+  Simulation sim = start;
+  std::unique_ptr<StepHook> hook = crush ? crush->clone() : nullptr;
+  sim.hook = hook.get();
+  sim.prm.mode = mode;
+  ProbeResult r;
+  r.alpha_deg = spec.alpha_deg;
+  r.convention = spec.convention;
+  r.mode = mode;
+  const State s0 = sim.measure();
+  r.dsigma = probe_increment(spec, s0);
+  const double dnorm = std::sqrt(r.dsigma[0] * r.dsigma[0] + r.dsigma[1] * r.dsigma[1] + r.dsigma[2] * r.dsigma[2]);
+  std::array<double, 3> L0;
+  for (int a = 0; a < 3; ++a) L0[a] = sim.length(a);
+  const uint64_t ev0 = hook ? hook->event_count() : 0;
+  const double ml0 = hook ? hook->mass_lost() : 0;
+  double mass0 = 0;
+  for (size_t k = 0; k < sim.p.size(); ++k)  // true mass (no density scaling), as the crushing bookkeeping
+    mass0 += sim.materials[sim.p.mat[k]].density * 4.0 / 3.0 * kPi * std::pow(sim.p.r[k], 3);
+  // Stage 1: ramp the three wall stresses from the current values to current + ds (servo on all axes).
+  Stage ramp;
+  ramp.name = "ramp";
+  for (int a = 0; a < 3; ++a) {
+    ramp.axis[a].mode = AxisControl::Mode::Stress;
+    ramp.axis[a].start = s0.stress[a];
+    ramp.axis[a].target = s0.stress[a] + r.dsigma[a];
+  }
+  ramp.ramp_steps = spec.ramp_steps;
+  ramp.min_steps = ramp.max_steps = spec.ramp_steps;
+  ramp.check_interval = std::max<uint64_t>(1, spec.check_interval / 5);
+  auto track = [&](const Simulation& s, const State& m) {
+    r.history.push_back({m.time, m.stress[0], m.stress[1], m.stress[2]});
+    r.sliding_contacts_max = std::max(r.sliding_contacts_max, m.sliding);
+    for (int a = 0; a < 3; ++a)
+      if (std::abs(m.stress[a] - s.control[a].target) > 0.5 * dnorm) r.overshoot = true;
+  };
+  sim.run_stage(ramp, track);
+  // Stage 2: hold the targets until stress error, unbalanced force and strain rate are all small.
+  Stage hold = ramp;
+  hold.name = "hold";
+  hold.ramp_steps = 0;
+  hold.min_steps = 0;
+  hold.max_steps = spec.check_interval;
+  hold.check_interval = spec.check_interval;
+  std::array<double, 3> prev{};
+  auto strain_now = [&]() {
+    std::array<double, 3> e;
+    for (int a = 0; a < 3; ++a) e[a] = (L0[a] - sim.length(a)) / L0[a];
+    return e;
+  };
+  prev = strain_now();
+  uint64_t held = 0;
+  while (held < spec.max_hold_steps) {
+    sim.run_stage(hold, track);
+    held += spec.check_interval;
+    const State m = sim.measure();
+    const auto e = strain_now();
+    double err = 0, de = 0, enorm = 0;
+    for (int a = 0; a < 3; ++a) {
+      err = std::max(err, std::abs(m.stress[a] - hold.axis[a].target) / dnorm);
+      de += (e[a] - prev[a]) * (e[a] - prev[a]);
+      enorm += e[a] * e[a];
+    }
+    prev = e;
+    if (err < spec.stress_tol && m.ufr < spec.ufr_tol && std::sqrt(de) <= spec.strain_rate_tol * std::sqrt(enorm)) {
+      r.equilibrated = true;
+      r.max_stress_error = err;
+      break;
+    }
+    r.max_stress_error = err;
+  }
+  r.steps = sim.step_count - start.step_count;
+  r.dstrain = strain_now();
+  if (hook) {
+    r.crush_events = hook->event_count() - ev0;
+    r.mass_lost_fraction = mass0 > 0 ? (hook->mass_lost() - ml0) / mass0 : 0;
+  }
+  return r;
+}
+
+std::array<double, 3> ParallelProbe::de_pu() const {
+  return {ep.dstrain[0] - el.dstrain[0], ep.dstrain[1] - el.dstrain[1], ep.dstrain[2] - el.dstrain[2]};
+}
+std::array<double, 3> ParallelProbe::de_pc() const {
+  return {ref.dstrain[0] - ep.dstrain[0], ref.dstrain[1] - ep.dstrain[1], ref.dstrain[2] - ep.dstrain[2]};
+}
+
+}  // namespace cp

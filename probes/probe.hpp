@@ -1,0 +1,65 @@
+// Stress probes in the Rendulic plane from one state (Ciantia et al. 2016 §3.1, eqs 8–10), and the
+// three-probe parallel decomposition (eqs 12–16): the same probe on the reference, non-crushable and elastic
+// versions of the identical state. A probe is the solver given data: a ModelMode and a two-stage program
+// (stress ramp under servo control, then a hold until equilibrium).
+#pragma once
+#include <array>
+#include <string>
+#include <vector>
+
+#include "solver/simulation.hpp"
+
+namespace cp {
+
+struct ProbeSpec {
+  double alpha_deg = 0;            // direction in the Rendulic plane
+  // "rendulic": alpha = atan(dsz / dsr), dsr = sqrt(2) dsx (paper eq 9);
+  // "xz": alpha = atan(dsz / dsx) (the captions of Figs 18–21).
+  std::string convention = "rendulic";
+  double magnitude = 0.01;         // |ds| (paper eq 8)
+  std::string magnitude_of = "p";  // "absolute" [Pa] | "p" (fraction of p) | "sigma1" (fraction of s1, Table 4)
+  uint64_t ramp_steps = 4000;
+  uint64_t max_hold_steps = 60000;
+  double stress_tol = 0.02;        // stress error, relative to |ds|
+  double ufr_tol = 5e-3;
+  double strain_rate_tol = 0.02;   // |d(strain)| over one check interval, relative to the probe's |de|
+  uint64_t check_interval = 500;
+};
+
+struct ProbeResult {
+  double alpha_deg = 0;
+  std::string convention;
+  ModelMode mode = ModelMode::Reference;
+  std::array<double, 3> dsigma{};   // applied increment [Pa] (x, y, z)
+  std::array<double, 3> dstrain{};  // strain increment (compression positive) (x, y, z)
+  double dez() const { return dstrain[2]; }
+  double der() const { return std::sqrt(2.0) * 0.5 * (dstrain[0] + dstrain[1]); }  // eq 8 analogue
+  double alpha_strain_rendulic() const;  // eq 10, degrees in [0, 360)
+  double alpha_strain_xz() const;        // atan(dez / dex)
+  uint64_t steps = 0;
+  uint64_t crush_events = 0;
+  double mass_lost_fraction = 0;
+  uint64_t sliding_contacts_max = 0;
+  bool equilibrated = false;
+  bool overshoot = false;           // servo lost control: |error| > 50 % of |ds| after the ramp started
+  double max_stress_error = 0;      // relative to |ds|
+  std::vector<std::array<double, 4>> history;  // (time, sx, sy, sz) for Fig. 13-type plots
+};
+
+std::array<double, 3> probe_increment(const ProbeSpec& p, const State& s);
+double angle_deg(double y, double x);  // atan2 mapped to [0, 360)
+
+// Runs one probe on a copy of `start` in `mode`. `crush`: the crushing hook to use in reference mode
+// (copied internally, may be null for an uncrushable material).
+ProbeResult run_probe(const Simulation& start, const ProbeSpec& spec, ModelMode mode, const StepHook* crush = nullptr);
+
+// The parallel decomposition of one direction (eqs 12–16).
+struct ParallelProbe {
+  ProbeResult ref, ep, el;  // reference, non-crushable, elastic
+  std::array<double, 3> de() const { return ref.dstrain; }
+  std::array<double, 3> de_e() const { return el.dstrain; }
+  std::array<double, 3> de_pu() const;  // eq 16: de_ep - de_e
+  std::array<double, 3> de_pc() const;  // eq 16: de - de_ep
+};
+
+}  // namespace cp

@@ -1,0 +1,241 @@
+#include "solver/config.hpp"
+
+#include <fstream>
+#include <set>
+#include <sstream>
+#include <toml++/toml.h>
+
+namespace cp {
+
+const std::string& default_config_text() {
+  static const std::string text = R"(# crushprobe default job: the small specimen (paper §4.1: 4389 grains, ~3.5 mm cube) confined
+# isotropically, then a response envelope: 16 stress-probe directions x 3 models (reference, non-crushable,
+# elastic; paper §3.2), magnitude 1 % of p. Writes the envelope table (CSV + HDF5) and its plot.
+[job]
+kind = "envelope"
+output = "out/default"
+threads = 2
+progress_interval = 2000
+
+[specimen]
+preset = "small"              # tiny | small | mid | large | custom (then set grains)
+seed = 12345
+initial_solid_fraction = 0.35 # of the loose random placement box
+
+[material]                    # model-parameters.md §1: first guesses until calibrated
+G = 3.0e9
+nu = 0.3
+mu = 0.35
+density = 2650.0
+
+[walls]                       # rigid (G = 0) and smooth, paper §4.1
+G = 0.0
+nu = 0.3
+mu = 0.0
+
+[solver]
+damping = 0.6                 # Cundall local damping, paper §4.5
+dt_safety = 0.2
+density_scale = 1.0
+skin = 0.0                    # 0: 0.2 x smallest radius
+servo_alpha = 0.5
+servo_max_rate = 20.0
+
+[confinement]
+pressure = 1.0e6
+friction = 0.0                # frictionless compaction: a dense specimen
+max_steps = 400000
+max_rate = 200.0
+hold_ufr = 5e-3
+
+[envelope]
+directions = 16
+first_deg = 0.0
+
+[probe]
+magnitude = 0.01              # fraction of p (paper §3.1); "sigma1" = Table 4's convention
+magnitude_of = "p"
+convention = "rendulic"       # alpha = atan(dsz/dsr), dsr = sqrt(2) dsx (eq 9); "xz" = Figs 18-21 captions
+ramp_steps = 4000
+max_hold_steps = 60000
+stress_tol = 0.02             # relative to |ds|
+ufr_tol = 5e-3
+strain_rate_tol = 0.02
+check_interval = 500
+)";
+  return text;
+}
+
+namespace {
+
+// Reads typed values from a TOML table, remembering which keys were read so that unknown keys are errors.
+class Reader {
+ public:
+  Reader(const toml::table& root, std::string source) : root_(root), src_(std::move(source)) {}
+
+  [[noreturn]] void fail(const std::string& key, const std::string& what) const {
+    throw InputError(src_ + ": key '" + key + "': " + what);
+  }
+  const toml::node* node(const std::string& key) {
+    used_.insert(key);
+    return root_.at_path(key).node();
+  }
+  double num(const std::string& key, double def) {
+    const toml::node* n = node(key);
+    if (!n) return def;
+    if (auto v = n->value<double>()) return *v;
+    fail(key, "expected a number");
+  }
+  double positive(const std::string& key, double def) {
+    const double v = num(key, def);
+    if (!(v > 0)) fail(key, "must be > 0 (got " + std::to_string(v) + ")");
+    return v;
+  }
+  double nonneg(const std::string& key, double def) {
+    const double v = num(key, def);
+    if (!(v >= 0)) fail(key, "must be >= 0 (got " + std::to_string(v) + ")");
+    return v;
+  }
+  int64_t integer(const std::string& key, int64_t def, int64_t lo) {
+    const toml::node* n = node(key);
+    if (!n) return def;
+    auto v = n->value_exact<int64_t>();
+    if (!v) fail(key, "expected an integer");
+    if (*v < lo) fail(key, "must be >= " + std::to_string(lo));
+    return *v;
+  }
+  std::string str(const std::string& key, const std::string& def) {
+    const toml::node* n = node(key);
+    if (!n) return def;
+    if (auto v = n->value_exact<std::string>()) return *v;
+    fail(key, "expected a string");
+  }
+  // Every key present in the file must have been read (sections in `open` are parsed elsewhere).
+  void check_unknown(const std::set<std::string>& open) const {
+    for (auto&& [k, v] : root_) {
+      const std::string top(k.str());
+      if (open.count(top)) continue;
+      if (!v.is_table()) {
+        if (!used_.count(top)) fail(top, "unknown key");
+        continue;
+      }
+      bool known_section = false;
+      for (const auto& u : used_) known_section |= u.rfind(top + ".", 0) == 0;
+      if (!known_section) fail(top, "unknown section");
+      for (auto&& [k2, v2] : *v.as_table()) {
+        const std::string key = top + "." + std::string(k2.str());
+        if (!used_.count(key)) fail(key, "unknown key");
+      }
+    }
+  }
+
+ private:
+  const toml::table& root_;
+  std::string src_;
+  std::set<std::string> used_;
+};
+
+}  // namespace
+
+JobConfig parse_config(const std::string& text, const std::string& source) {
+  toml::table root;
+  try {
+    root = toml::parse(text, source);
+  } catch (const toml::parse_error& e) {
+    std::ostringstream os;
+    os << source << ": line " << e.source().begin.line << ": " << e.description();
+    throw InputError(os.str());
+  }
+  JobConfig c;
+  c.source = source;
+  Reader r(root, source);
+  c.kind = r.str("job.kind", c.kind);
+  if (c.kind != "prepare" && c.kind != "oedometer" && c.kind != "envelope" && c.kind != "campaign")
+    r.fail("job.kind", "must be prepare, oedometer, envelope or campaign (got '" + c.kind + "')");
+  c.output = r.str("job.output", c.output);
+  if (c.output.empty()) r.fail("job.output", "must not be empty");
+  c.threads = (int)r.integer("job.threads", c.threads, 1);
+  c.progress_interval = (uint64_t)r.integer("job.progress_interval", (int64_t)c.progress_interval, 1);
+  c.checkpoint = r.str("job.checkpoint", "");
+
+  SpecimenSpec& s = c.specimen;
+  s.preset = r.str("specimen.preset", s.preset);
+  if (s.preset == "custom") {
+    s.n_grains = (size_t)r.integer("specimen.grains", 1000, 1);
+  } else {
+    try {
+      s.n_grains = preset_grains(s.preset);
+    } catch (const InputError& e) {
+      r.fail("specimen.preset", e.what());
+    }
+    if (r.node("specimen.grains")) r.fail("specimen.grains", "only allowed with preset = \"custom\"");
+  }
+  s.seed = (uint64_t)r.integer("specimen.seed", (int64_t)s.seed, 0);
+  s.initial_solid_fraction = r.positive("specimen.initial_solid_fraction", s.initial_solid_fraction);
+  if (s.initial_solid_fraction >= 0.5) r.fail("specimen.initial_solid_fraction", "must be < 0.5");
+  if (const toml::node* g = r.node("specimen.grading")) {
+    const toml::array* arr = g->as_array();
+    if (!arr) r.fail("specimen.grading", "expected an array of [diameter_m, fraction_passing] pairs");
+    Grading gr;
+    for (const auto& row : *arr) {
+      const toml::array* pr = row.as_array();
+      if (!pr || pr->size() != 2 || !(*pr)[0].value<double>() || !(*pr)[1].value<double>())
+        r.fail("specimen.grading", "each row must be [diameter_m, fraction_passing]");
+      gr.d.push_back(*(*pr)[0].value<double>());
+      gr.passing.push_back(*(*pr)[1].value<double>());
+    }
+    try {
+      gr.validate();
+    } catch (const InputError& e) {
+      r.fail("specimen.grading", e.what());
+    }
+    s.grading = gr;
+  }
+
+  Material& m = c.material;
+  m.G = r.positive("material.G", m.G);
+  m.nu = r.num("material.nu", m.nu);
+  if (!(m.nu > -1 && m.nu < 0.5)) r.fail("material.nu", "must be in (-1, 0.5)");
+  m.mu = r.nonneg("material.mu", m.mu);
+  m.density = r.positive("material.density", m.density);
+
+  c.walls.G = r.nonneg("walls.G", c.walls.G);
+  c.walls.nu = r.num("walls.nu", c.walls.nu);
+  if (!(c.walls.nu > -1 && c.walls.nu < 0.5)) r.fail("walls.nu", "must be in (-1, 0.5)");
+  c.walls.mu = r.nonneg("walls.mu", c.walls.mu);
+
+  SolverParams& p = c.solver;
+  p.damping = r.nonneg("solver.damping", p.damping);
+  if (p.damping >= 1) r.fail("solver.damping", "must be < 1");
+  p.dt_safety = r.positive("solver.dt_safety", p.dt_safety);
+  if (p.dt_safety > 1) r.fail("solver.dt_safety", "must be <= 1 (fraction of the Rayleigh time)");
+  p.density_scale = r.positive("solver.density_scale", p.density_scale);
+  p.skin = r.nonneg("solver.skin", p.skin);
+  p.servo_alpha = r.positive("solver.servo_alpha", p.servo_alpha);
+  p.servo_max_rate = r.positive("solver.servo_max_rate", p.servo_max_rate);
+  p.seed = s.seed;
+  p.threads = c.threads;
+
+  ConfinementConfig& k = c.confinement;
+  k.pressure = r.positive("confinement.pressure", k.pressure);
+  k.friction = r.nonneg("confinement.friction", k.friction);
+  k.max_steps = (uint64_t)r.integer("confinement.max_steps", (int64_t)k.max_steps, 1);
+  k.max_rate = r.positive("confinement.max_rate", k.max_rate);
+  k.hold_ufr = r.positive("confinement.hold_ufr", k.hold_ufr);
+
+  // Sections parsed by the crushing and probe layers.
+  const std::set<std::string> open = {"crushing", "probe", "envelope", "oedometer", "campaign"};
+  r.check_unknown(open);
+  c.raw = text;
+  return c;
+}
+
+JobConfig load_config(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw InputError(path + ": cannot open job file");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return parse_config(ss.str(), path);
+}
+
+}  // namespace cp

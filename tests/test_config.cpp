@@ -1,0 +1,50 @@
+// Job files: defaults, and bad input rejected with a one-line error naming the file and the key.
+#include <gtest/gtest.h>
+
+#include "solver/config.hpp"
+
+using namespace cp;
+
+namespace {
+std::string error_of(const std::string& text) {
+  try {
+    parse_config(text, "job.toml");
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+}  // namespace
+
+TEST(Config, EmbeddedDefaultParses) {
+  const JobConfig c = parse_config(default_config_text(), "<embedded default>");
+  EXPECT_EQ(c.kind, "envelope");
+  EXPECT_EQ(c.specimen.n_grains, 4389u);
+  EXPECT_DOUBLE_EQ(c.solver.damping, 0.6);
+}
+
+TEST(Config, BadInputNamesFileAndKey) {
+  struct Case { std::string text, expect; };
+  const Case cases[] = {
+      {"[material]\nGG = 1.0\n", "job.toml: key 'material.GG': unknown key"},
+      {"[materials]\nG = 1.0\n", "job.toml: key 'materials': unknown section"},
+      {"[material]\nnu = 0.5\n", "job.toml: key 'material.nu': must be in (-1, 0.5)"},
+      {"[material]\nG = -3e9\n", "job.toml: key 'material.G': must be > 0"},
+      {"[material]\nG = \"stiff\"\n", "job.toml: key 'material.G': expected a number"},
+      {"[specimen]\ngrading = []\n", "job.toml: key 'specimen.grading':"},
+      {"[specimen]\ngrading = [[1e-4, 0.0], [-2e-4, 1.0]]\n", "job.toml: key 'specimen.grading': grading: diameters must be > 0"},
+      {"[specimen]\npreset = \"huge\"\n", "job.toml: key 'specimen.preset':"},
+      {"[job]\nthreads = 0\n", "job.toml: key 'job.threads': must be >= 1"},
+      {"[solver]\ndamping = 1.5\n", "job.toml: key 'solver.damping': must be < 1"},
+      {"[job\n", "job.toml: line 1:"},
+  };
+  for (const auto& c : cases) {
+    const std::string e = error_of(c.text);
+    EXPECT_EQ(e.rfind(c.expect, 0), 0u) << "input:\n" << c.text << "got: " << e;
+    EXPECT_EQ(e.find('\n'), std::string::npos);  // one line
+  }
+}
+
+TEST(Config, MissingFileIsInputError) {
+  EXPECT_THROW(load_config("/nonexistent/job.toml"), InputError);
+}

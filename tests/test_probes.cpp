@@ -1,0 +1,83 @@
+// Stress probes (paper §3): the elastic envelope is centred and symmetric and linear in |ds|; the elastic model
+// neither slides nor crushes; the parallel decomposition (eqs 12-16) closes.
+#include <gtest/gtest.h>
+
+#include "probes/envelope.hpp"
+#include "tests/test_util.hpp"
+
+using namespace cp;
+
+namespace {
+const Simulation& specimen() {
+  static const Simulation s = cp::testing::confined_specimen(300, 1e6, 31);
+  return s;
+}
+ProbeSpec spec(double alpha, double mag) {
+  ProbeSpec p;
+  p.alpha_deg = alpha;
+  p.magnitude = mag;
+  p.ramp_steps = 2000;
+  p.max_hold_steps = 30000;
+  return p;
+}
+}  // namespace
+
+TEST(Probe, ElasticEnvelopeIsCentredSymmetricAndLinear) {
+  for (double a : {0.0, 90.0, 225.0}) {
+    const ProbeResult r = run_probe(specimen(), spec(a, 0.01), ModelMode::Elastic);
+    const ProbeResult o = run_probe(specimen(), spec(a + 180.0, 0.01), ModelMode::Elastic);
+    const ProbeResult h = run_probe(specimen(), spec(a, 0.005), ModelMode::Elastic);
+    EXPECT_TRUE(r.equilibrated && o.equilibrated && h.equilibrated);
+    EXPECT_EQ(r.sliding_contacts_max, 0u);
+    const double n = std::hypot(r.der(), r.dez());
+    // Tolerance 10 % of |de|: Hertz contacts are non-linear (stiffness ~ F^{1/3}: +-1 % stress changes the
+    // stiffness by ~0.3 %) and the servo stops within stress_tol = 2 % of |ds|; contact gain/loss adds scatter.
+    EXPECT_NEAR(r.der(), -o.der(), 0.1 * n) << a;
+    EXPECT_NEAR(r.dez(), -o.dez(), 0.1 * n) << a;
+    EXPECT_NEAR(h.der(), 0.5 * r.der(), 0.1 * n) << a;
+    EXPECT_NEAR(h.dez(), 0.5 * r.dez(), 0.1 * n) << a;
+  }
+}
+
+TEST(Probe, DirectionFollowsTheStressIncrement) {
+  // An isotropic compression probe (alpha = atan(1/sqrt(2)) in the Rendulic plane, ds_x = ds_z) on an
+  // isotropic packing gives a nearly volumetric strain: alpha_de close to the same angle.
+  const double iso = std::atan(1.0 / std::sqrt(2.0)) * 180.0 / kPi;
+  const ProbeResult r = run_probe(specimen(), spec(iso, 0.01), ModelMode::Elastic);
+  EXPECT_NEAR(r.dsigma[0], r.dsigma[2], 1e-9 * std::abs(r.dsigma[2]));
+  EXPECT_NEAR(r.alpha_strain_rendulic(), iso, 15.0);  // fabric anisotropy of a 300-grain packing
+}
+
+TEST(Probe, ParallelDecompositionCloses) {
+  EnvelopeSpec es;
+  es.directions = 4;
+  es.first_deg = 45;
+  es.probe = spec(0, 0.01);
+  es.threads = 2;
+  const Envelope env = run_envelope(specimen(), es, nullptr);
+  for (const auto& p : env.probes) {
+    const auto e = p.de_e(), pu = p.de_pu(), pc = p.de_pc(), t = p.de();
+    for (int c = 0; c < 3; ++c) EXPECT_NEAR(e[c] + pu[c] + pc[c], t[c], 1e-15);  // eqs 12-16, round-off
+    // Without a crushing model the reference and non-crushable probes are the same run: bit-identical.
+    for (int c = 0; c < 3; ++c) EXPECT_EQ(p.ref.dstrain[c], p.ep.dstrain[c]);
+    EXPECT_EQ(p.el.sliding_contacts_max, 0u);
+  }
+  const ResultsTable t = env.table();
+  EXPECT_EQ(t.cols[0].size(), 4u);
+}
+
+TEST(Fits, TruncatedCosineRecoversParameters) {
+  std::vector<double> a, y;
+  for (int k = 0; k < 16; ++k) {
+    a.push_back(22.5 * k);
+    y.push_back(std::max(0.0, 2.0 * std::cos((22.5 * k - 100.0) * kPi / 180.0) - 0.5));
+  }
+  const CosineFit f = fit_truncated_cosine(a, y);
+  EXPECT_TRUE(f.ok);
+  EXPECT_NEAR(f.A, 2.0, 1e-6);
+  EXPECT_NEAR(f.a0_deg, 100.0, 1e-4);
+  EXPECT_NEAR(f.B, -0.5, 1e-6);
+  const FlowDirection fd = flow_direction({std::cos(1.8), 2 * std::cos(1.8)}, {std::sin(1.8), 2 * std::sin(1.8)});
+  EXPECT_NEAR(fd.mean_deg, 1.8 * 180 / kPi, 1e-9);
+  EXPECT_NEAR(fd.scatter_deg, 0.0, 1e-6);
+}
