@@ -36,32 +36,18 @@ std::array<double, 3> probe_increment(const ProbeSpec& p, const State& s) {
   return {dsx, dsx, dsz};
 }
 
-ProbeResult run_probe(const Simulation& start, const ProbeSpec& spec, ModelMode mode, const StepHook* crush) {
-  Simulation sim = start;
-  std::unique_ptr<StepHook> hook = crush ? crush->clone() : nullptr;
-  sim.hook = hook.get();
-  sim.prm.mode = mode;
-  ProbeResult r;
-  r.alpha_deg = spec.alpha_deg;
-  r.convention = spec.convention;
-  r.mode = mode;
-  const State s0 = sim.measure();
-  r.dsigma = probe_increment(spec, s0);
-  const double dnorm = std::sqrt(r.dsigma[0] * r.dsigma[0] + r.dsigma[1] * r.dsigma[1] + r.dsigma[2] * r.dsigma[2]);
+void drive_stress_path(Simulation& sim, const ProbeSpec& spec, const std::array<double, 3>& from,
+                       const std::array<double, 3>& to, double dnorm, ProbeResult& r) {
+  const uint64_t step0 = sim.step_count;
   std::array<double, 3> L0;
   for (int a = 0; a < 3; ++a) L0[a] = sim.length(a);
-  const uint64_t ev0 = hook ? hook->event_count() : 0;
-  const double ml0 = hook ? hook->mass_lost() : 0;
-  double mass0 = 0;
-  for (size_t k = 0; k < sim.p.size(); ++k)  // true mass (no density scaling), as the crushing bookkeeping
-    mass0 += sim.materials[sim.p.mat[k]].density * 4.0 / 3.0 * kPi * std::pow(sim.p.r[k], 3);
-  // Stage 1: ramp the three wall stresses from the current values to current + ds (servo on all axes).
+  // Stage 1: ramp the three wall stresses from `from` to `to` (servo on all axes).
   Stage ramp;
   ramp.name = "ramp";
   for (int a = 0; a < 3; ++a) {
     ramp.axis[a].mode = AxisControl::Mode::Stress;
-    ramp.axis[a].start = s0.stress[a];
-    ramp.axis[a].target = s0.stress[a] + r.dsigma[a];
+    ramp.axis[a].start = from[a];
+    ramp.axis[a].target = to[a];
   }
   ramp.ramp_steps = spec.ramp_steps;
   ramp.min_steps = ramp.max_steps = spec.ramp_steps;
@@ -107,11 +93,36 @@ ProbeResult run_probe(const Simulation& start, const ProbeSpec& spec, ModelMode 
     }
     r.max_stress_error = err;
   }
-  r.steps = sim.step_count - start.step_count;
+  r.steps = sim.step_count - step0;
   r.dstrain = strain_now();
+}
+
+ProbeResult run_probe(const Simulation& start, const ProbeSpec& spec, ModelMode mode, const StepHook* crush) {
+  Simulation sim = start;
+  std::unique_ptr<StepHook> hook = crush ? crush->clone() : nullptr;
+  sim.hook = hook.get();
+  sim.prm.mode = mode;
+  ProbeResult r;
+  r.alpha_deg = spec.alpha_deg;
+  r.convention = spec.convention;
+  r.mode = mode;
+  const State s0 = sim.measure();
+  r.dsigma = probe_increment(spec, s0);
+  const double dnorm = std::sqrt(r.dsigma[0] * r.dsigma[0] + r.dsigma[1] * r.dsigma[1] + r.dsigma[2] * r.dsigma[2]);
+  const uint64_t ev0 = hook ? hook->event_count() : 0;
+  const size_t ids0 = hook ? hook->event_ids().size() : 0;
+  const double ml0 = hook ? hook->mass_lost() : 0;
+  double mass0 = 0;
+  for (size_t k = 0; k < sim.p.size(); ++k)  // true mass (no density scaling), as the crushing bookkeeping
+    mass0 += sim.materials[sim.p.mat[k]].density * 4.0 / 3.0 * kPi * std::pow(sim.p.r[k], 3);
+  std::array<double, 3> to;
+  for (int a = 0; a < 3; ++a) to[a] = s0.stress[a] + r.dsigma[a];
+  drive_stress_path(sim, spec, s0.stress, to, dnorm, r);
   if (hook) {
     r.crush_events = hook->event_count() - ev0;
     r.mass_lost_fraction = mass0 > 0 ? (hook->mass_lost() - ml0) / mass0 : 0;
+    const std::vector<uint64_t> ids = hook->event_ids();
+    r.crushed_ids.assign(ids.begin() + std::min(ids0, ids.size()), ids.end());
   }
   return r;
 }

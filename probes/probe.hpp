@@ -44,10 +44,18 @@ struct ProbeResult {
   bool overshoot = false;           // servo lost control: |error| > 50 % of |ds| after the ramp started
   double max_stress_error = 0;      // relative to |ds|
   std::vector<std::array<double, 4>> history;  // (time, sx, sy, sz) for Fig. 13-type plots
+  std::vector<uint64_t> crushed_ids;  // mother ids of the grains that broke during the probe, in order
 };
 
 std::array<double, 3> probe_increment(const ProbeSpec& p, const State& s);
 double angle_deg(double y, double x);  // atan2 mapped to [0, 360)
+
+// Drives `sim` in place (its own hook, its own mode) along a straight stress path from `from` to `to`: servo
+// ramp over spec.ramp_steps, then hold until equilibrium (the two stages of run_probe). `dnorm` is the stress
+// scale of the tolerances (|ds| of the probe). Fills steps, dstrain (from the lengths at entry), equilibrated,
+// overshoot, max_stress_error, sliding_contacts_max and history of `r`.
+void drive_stress_path(Simulation& sim, const ProbeSpec& spec, const std::array<double, 3>& from,
+                       const std::array<double, 3>& to, double dnorm, ProbeResult& r);
 
 // Runs one probe on a copy of `start` in `mode`. `crush`: the crushing hook to use in reference mode
 // (copied internally, may be null for an uncrushable material).

@@ -1,0 +1,114 @@
+#include "probes/methods.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace cp {
+
+namespace {
+Strain3 minus(const Strain3& a, const Strain3& b) { return {a[0] - b[0], a[1] - b[1], a[2] - b[2]}; }
+double norm3(const std::array<double, 3>& d) { return std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]); }
+}  // namespace
+
+std::vector<uint64_t> CrushHook::event_ids() const {
+  std::vector<uint64_t> ids;
+  ids.reserve(cm_.events().size());
+  for (const CrushEvent& e : cm_.events()) ids.push_back(e.id);
+  return ids;
+}
+
+double rendulic_norm(const Strain3& e) { return std::hypot(std::sqrt(2.0) * 0.5 * (e[0] + e[1]), e[2]); }
+
+Strain3 LoadUnloadResult::recovered() const { return minus(load.dstrain, residual); }
+
+LoadUnloadResult run_load_unload(const Simulation& start, const ProbeSpec& spec, ModelMode mode, const StepHook* crush) {
+  LoadUnloadResult out;
+  Simulation sim = start;
+  std::unique_ptr<StepHook> hook = crush ? crush->clone() : nullptr;
+  sim.hook = hook.get();
+  sim.prm.mode = mode;
+  const State s0 = sim.measure();
+  std::array<double, 3> L0;
+  for (int a = 0; a < 3; ++a) L0[a] = sim.length(a);
+  ProbeResult& ld = out.load;
+  ld.alpha_deg = spec.alpha_deg;
+  ld.convention = spec.convention;
+  ld.mode = mode;
+  ld.dsigma = probe_increment(spec, s0);
+  const double dnorm = norm3(ld.dsigma);
+  std::array<double, 3> top;
+  for (int a = 0; a < 3; ++a) top[a] = s0.stress[a] + ld.dsigma[a];
+  auto events = [&] { return hook ? hook->event_count() : 0; };
+  auto ids = [&] { return hook ? hook->event_ids() : std::vector<uint64_t>{}; };
+  uint64_t ev = events();
+  size_t nid = ids().size();
+  drive_stress_path(sim, spec, s0.stress, top, dnorm, ld);
+  auto crush_log = [&](ProbeResult& r) {
+    r.crush_events = events() - ev;
+    const auto v = ids();
+    r.crushed_ids.assign(v.begin() + std::min(nid, v.size()), v.end());
+    ev = events();
+    nid = v.size();
+  };
+  crush_log(ld);
+  // Unload: from the targets reached back to the initial stresses (same ramp length and tolerances).
+  ProbeResult& ul = out.unload;
+  ul = ProbeResult{};
+  ul.alpha_deg = spec.alpha_deg;
+  ul.convention = spec.convention;
+  ul.mode = mode;
+  for (int a = 0; a < 3; ++a) ul.dsigma[a] = -ld.dsigma[a];
+  drive_stress_path(sim, spec, top, s0.stress, dnorm, ul);
+  crush_log(ul);
+  for (int a = 0; a < 3; ++a) out.residual[a] = (L0[a] - sim.length(a)) / L0[a];
+  return out;
+}
+
+Strain3 LoadUnloadDecomposition::de_pc() const { return minus(ref.residual, ep.residual); }
+
+LoadUnloadDecomposition run_load_unload_decomposition(const Simulation& start, const ProbeSpec& spec, const StepHook* crush) {
+  return {run_load_unload(start, spec, ModelMode::Reference, crush),
+          run_load_unload(start, spec, ModelMode::NonCrushable, crush)};
+}
+
+Strain3 PureCrushingResult::sum() const {
+  return {ep.dstrain[0] + pc.dstrain[0], ep.dstrain[1] + pc.dstrain[1], ep.dstrain[2] + pc.dstrain[2]};
+}
+double PureCrushingResult::error() const {
+  const double n = rendulic_norm(ref.dstrain);
+  return n > 0 ? rendulic_norm(minus(ref.dstrain, sum())) / n : 0.0;
+}
+
+PureCrushingResult run_pure_crushing(const Simulation& start, const ProbeSpec& spec, const CrushParams& crush) {
+  PureCrushingResult out;
+  const CrushHook proto(crush);
+  out.ref = run_probe(start, spec, ModelMode::Reference, &proto);
+  out.ep = run_probe(start, spec, ModelMode::NonCrushable, &proto);
+  // Only grains present in the initial state can be broken there; fragments that broke again during the
+  // reference probe are born of these breaks and are counted apart.
+  std::vector<uint64_t> present(start.p.id.begin(), start.p.id.end());
+  std::sort(present.begin(), present.end());
+  for (uint64_t id : out.ref.crushed_ids) {
+    if (std::binary_search(present.begin(), present.end(), id)) out.broken.push_back(id);
+    else ++out.not_in_state;
+  }
+  Simulation sim = start;
+  CrushHook hook(crush);
+  sim.hook = &hook;
+  sim.prm.mode = ModelMode::NonCrushable;
+  const State s0 = sim.measure();
+  hook.model().break_grains(sim, out.broken);
+  ProbeResult& pc = out.pc;
+  pc.alpha_deg = spec.alpha_deg;
+  pc.convention = spec.convention;
+  pc.mode = ModelMode::NonCrushable;
+  pc.crush_events = out.broken.size();
+  pc.crushed_ids = out.broken;
+  // Stress kept constant (§4.3): servo targets = initial stresses, the probe's tolerances.
+  drive_stress_path(sim, spec, s0.stress, s0.stress, norm3(out.ref.dsigma), pc);
+  double mass0 = solid_mass(start);
+  pc.mass_lost_fraction = mass0 > 0 ? hook.model().mass_lost() / mass0 : 0;
+  return out;
+}
+
+}  // namespace cp

@@ -1,0 +1,84 @@
+// Alternative strain decompositions (paper §4.3): load–unload (§3.2, Fig. 8) and pure crushing (Fig. 9,
+// eq 15), on a 300-grain specimen at 1 MPa whose grains start breaking near 1.5 MPa.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+
+#include "probes/methods.hpp"
+#include "tests/test_util.hpp"
+
+using namespace cp;
+
+namespace {
+const Simulation& specimen() {
+  static const Simulation s = cp::testing::confined_specimen(300, 1e6, 31);
+  return s;
+}
+// sigma_lim0 = 5e8 Pa (tests/test_crushing.cpp uses 6e8 for first events near 1.5 MPa): no grain is over its
+// limit at 1 MPa, three break when sigma_z rises by 0.5 MPa (alpha = 90 deg, |ds| = 0.5 p).
+CrushParams crush() {
+  CrushParams c;
+  c.sigma_lim0 = 5e8;
+  return c;
+}
+ProbeSpec spec(double alpha, double mag) {
+  ProbeSpec p;
+  p.alpha_deg = alpha;
+  p.magnitude = mag;
+  p.ramp_steps = 2000;
+  p.max_hold_steps = 60000;
+  return p;
+}
+void print(const char* what, const Strain3& e) {
+  std::printf("%-28s de_r %+.4e  de_z %+.4e\n", what, std::sqrt(2.0) * 0.5 * (e[0] + e[1]), e[2]);
+}
+}  // namespace
+
+TEST(LoadUnload, ElasticModelRecoversEverything) {
+  const LoadUnloadResult r = run_load_unload(specimen(), spec(90, 0.05), ModelMode::Elastic);
+  EXPECT_TRUE(r.load.equilibrated && r.unload.equilibrated);
+  EXPECT_EQ(r.load.sliding_contacts_max, 0u);
+  print("elastic load", r.load.dstrain);
+  print("elastic residual", r.residual);
+  // No sliding and no crushing: the residual is only the servo's stop error (stress_tol = 2 % of |ds| on the
+  // way back, i.e. up to ~2 % of |de|) plus contacts opened and re-closed at another overlap.
+  EXPECT_LT(rendulic_norm(r.residual), 0.05 * rendulic_norm(r.load.dstrain));
+  for (int a = 0; a < 3; ++a) EXPECT_NEAR(r.recovered()[a] + r.residual[a], r.load.dstrain[a], 1e-18);
+}
+
+TEST(LoadUnload, DecompositionWithCrushing) {
+  const CrushHook hook(crush());
+  const LoadUnloadDecomposition d = run_load_unload_decomposition(specimen(), spec(90, 0.5), &hook);
+  std::printf("events: load %llu unload %llu; noncrushable %llu\n", (unsigned long long)d.ref.load.crush_events,
+              (unsigned long long)d.ref.unload.crush_events, (unsigned long long)d.ep.load.crush_events);
+  print("de (load, ref)", d.ref.load.dstrain);
+  print("de_p (residual, ref)", d.de_p());
+  print("de_pu (residual, noncrush)", d.de_pu());
+  print("de_pc = de_p - de_pu", d.de_pc());
+  EXPECT_GT(d.ref.load.crush_events, 0u);
+  EXPECT_EQ(d.ep.load.crush_events + d.ep.unload.crush_events, 0u);
+  EXPECT_TRUE(d.ref.load.equilibrated && d.ep.load.equilibrated);
+  EXPECT_TRUE(d.ref.unload.equilibrated && d.ep.unload.equilibrated);
+  // eq 13 closes by construction; crushing adds compressive (irrecoverable) axial strain.
+  for (int a = 0; a < 3; ++a) EXPECT_EQ(d.de_pc()[a], d.de_p()[a] - d.de_pu()[a]);
+  EXPECT_GT(d.de_p()[2], d.de_pu()[2]);
+  EXPECT_GT(rendulic_norm(d.de_p()), 0.0);
+}
+
+TEST(PureCrushing, IdentityOfEquation15) {
+  const PureCrushingResult r = run_pure_crushing(specimen(), spec(90, 0.5), crush());
+  std::printf("ref events %llu, broken at once %zu, fragments re-broken %zu, error %.3f\n",
+              (unsigned long long)r.ref.crush_events, r.broken.size(), r.not_in_state, r.error());
+  print("de (ref)", r.ref.dstrain);
+  print("de_ep", r.ep.dstrain);
+  print("de_pc (pure crushing)", r.pc.dstrain);
+  print("de_ep + de_pc", r.sum());
+  ASSERT_GT(r.broken.size(), 0u);
+  EXPECT_EQ(r.pc.crush_events, r.broken.size());
+  EXPECT_TRUE(r.ref.equilibrated && r.ep.equilibrated && r.pc.equilibrated);
+  // Measured 0.145. Tolerance 0.25, not round-off: eq 15 is an identity of the paper's model only
+  // approximately (§4.3: "crushing events are not simultaneous"). Here the grains break in the initial state
+  // at 1 MPa instead of at the stress where they failed, fragments that broke again in the probe (here 1)
+  // are not re-broken, and with ~3 events in 300 grains one collapse is a large share of the response.
+  EXPECT_LT(r.error(), 0.25);
+}
