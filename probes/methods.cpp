@@ -79,35 +79,44 @@ double PureCrushingResult::error() const {
   return n > 0 ? rendulic_norm(minus(ref.dstrain, sum())) / n : 0.0;
 }
 
-PureCrushingResult run_pure_crushing(const Simulation& start, const ProbeSpec& spec, const CrushParams& crush) {
-  PureCrushingResult out;
-  const CrushHook proto(crush);
-  out.ref = run_probe(start, spec, ModelMode::Reference, &proto);
-  out.ep = run_probe(start, spec, ModelMode::NonCrushable, &proto);
+ProbeResult run_crushing_at_constant_stress(const Simulation& start, const ProbeSpec& spec, const CrushParams& crush,
+                                            const ProbeResult& ref, size_t* not_in_state) {
   // Only grains present in the initial state can be broken there; fragments that broke again during the
   // reference probe are born of these breaks and are counted apart.
-  std::vector<uint64_t> present(start.p.id.begin(), start.p.id.end());
+  std::vector<uint64_t> present(start.p.id.begin(), start.p.id.end()), broken;
   std::sort(present.begin(), present.end());
-  for (uint64_t id : out.ref.crushed_ids) {
-    if (std::binary_search(present.begin(), present.end(), id)) out.broken.push_back(id);
-    else ++out.not_in_state;
+  size_t missing = 0;
+  for (uint64_t id : ref.crushed_ids) {
+    if (std::binary_search(present.begin(), present.end(), id)) broken.push_back(id);
+    else ++missing;
   }
+  if (not_in_state) *not_in_state = missing;
   Simulation sim = start;
   CrushHook hook(crush);
   sim.hook = &hook;
   sim.prm.mode = ModelMode::NonCrushable;
   const State s0 = sim.measure();
-  hook.model().break_grains(sim, out.broken);
-  ProbeResult& pc = out.pc;
+  hook.model().break_grains(sim, broken);
+  ProbeResult pc;
   pc.alpha_deg = spec.alpha_deg;
   pc.convention = spec.convention;
   pc.mode = ModelMode::NonCrushable;
-  pc.crush_events = out.broken.size();
-  pc.crushed_ids = out.broken;
+  pc.crush_events = broken.size();
+  pc.crushed_ids = broken;
   // Stress kept constant (§4.3): servo targets = initial stresses, the probe's tolerances.
-  drive_stress_path(sim, spec, s0.stress, s0.stress, norm3(out.ref.dsigma), pc);
-  double mass0 = solid_mass(start);
+  drive_stress_path(sim, spec, s0.stress, s0.stress, norm3(ref.dsigma), pc);
+  const double mass0 = solid_mass(start);
   pc.mass_lost_fraction = mass0 > 0 ? hook.model().mass_lost() / mass0 : 0;
+  return pc;
+}
+
+PureCrushingResult run_pure_crushing(const Simulation& start, const ProbeSpec& spec, const CrushParams& crush) {
+  PureCrushingResult out;
+  const CrushHook proto(crush);
+  out.ref = run_probe(start, spec, ModelMode::Reference, &proto);
+  out.ep = run_probe(start, spec, ModelMode::NonCrushable, &proto);
+  out.pc = run_crushing_at_constant_stress(start, spec, crush, out.ref, &out.not_in_state);
+  out.broken = out.pc.crushed_ids;
   return out;
 }
 

@@ -68,6 +68,10 @@ struct PureCrushingResult {
 // `spec` as for run_probe; the pure-crushing run holds the initial stresses with the probe's tolerances
 // (stress scale |ds|) in ModelMode::NonCrushable, so that no grain breaks beyond the ones named.
 PureCrushingResult run_pure_crushing(const Simulation& start, const ProbeSpec& spec, const CrushParams& crush);
+// Step 3 alone: breaks, in a copy of `start`, the grains of ref.crushed_ids present there, at once, and
+// holds the initial stresses (tolerance scale |ref.dsigma|). `not_in_state`: ids of ref that were not.
+ProbeResult run_crushing_at_constant_stress(const Simulation& start, const ProbeSpec& spec, const CrushParams& crush,
+                                            const ProbeResult& ref, size_t* not_in_state = nullptr);
 
 // Norm in the Rendulic plane (de_r = sqrt(2)/2 (de_x + de_y), de_z), the norm of the envelopes.
 double rendulic_norm(const Strain3& e);
