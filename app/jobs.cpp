@@ -11,6 +11,8 @@
 #include "solver/io/history.hpp"
 #include "solver/io/lammps_io.hpp"
 #include "probes/envelope.hpp"
+#include "probes/paths.hpp"
+#include "solver/crushing/crushing.hpp"
 #include <toml++/toml.h>
 #include <cstdlib>
 
@@ -83,6 +85,19 @@ Simulation prepare_specimen(const JobConfig& c, HistoryWriter* hist) {
   return sim;
 }
 
+static void write_crush_events(const CrushModel& m, const std::string& stem) {
+  ResultsTable t;
+  std::vector<double> col[11];
+  for (const auto& e : m.events()) {
+    const double v[11] = {(double)e.step, e.time, (double)e.id, (double)e.generation, e.x[0], e.x[1], e.x[2],
+                          e.radius, e.force, e.limit_force, e.mass_lost};
+    for (int k = 0; k < 11; ++k) col[k].push_back(v[k]);
+  }
+  const char* names[11] = {"step", "time", "id", "generation", "x", "y", "z", "radius", "force", "limit_force", "mass_lost"};
+  for (int k = 0; k < 11; ++k) t.add(names[k], col[k]);
+  t.write(stem);
+}
+
 static std::map<std::string, std::string> provenance(const JobConfig& c) {
   return {{"job_source", c.source}, {"job_kind", c.kind}, {"config", c.raw}};
 }
@@ -135,63 +150,131 @@ static EnvelopeSpec envelope_spec(const JobConfig& c) {
 
 int run_job(const JobConfig& c) {
   namespace fs = std::filesystem;
+  const EnvelopeSpec es = c.kind == "envelope" ? envelope_spec(c) : EnvelopeSpec{};  // validate before writing
+  if (c.kind == "campaign") throw InputError(c.source + ": key 'job.kind': use crushprobe_campaign for campaigns");
   std::error_code ec;
   fs::create_directories(c.output, ec);
   if (ec) throw InputError(c.source + ": key 'job.output': cannot create directory '" + c.output + "'");
   const double t0 = now_s();
+  HistoryWriter hist(c.output + "/history", c.solver.density_scale);
+  Simulation sim = prepare_specimen(c, &hist);
+  std::unique_ptr<CrushModel> crush;
+  if (c.crushing) {
+    crush = std::make_unique<CrushModel>(c.crush);
+    if (!c.checkpoint.empty()) {
+      try {
+        crush->restore(read_checkpoint_extra(c.checkpoint, "crushing"));
+      } catch (const InputError&) {
+        // a checkpoint of an uncrushed specimen: counters start at zero
+      }
+    }
+    sim.hook = crush.get();
+  }
+  auto summary = [&](const Simulation& s_) {
+    const State s = s_.measure();
+    fmt::print("specimen: {} grains, cube {:.3f} x {:.3f} x {:.3f} mm, density scaling {}\n", s.particles,
+               s.length[0] * 1e3, s.length[1] * 1e3, s.length[2] * 1e3, s_.prm.density_scale);
+    fmt::print("stress (MPa): sx {:.4f}  sy {:.4f}  sz {:.4f}\n", s.stress[0] * 1e-6, s.stress[1] * 1e-6, s.stress[2] * 1e-6);
+    fmt::print("porosity {:.4f}  coordination {:.3f} (mechanical {:.3f})  ufr {:.2e}  contacts {}\n", s.porosity,
+               s.coordination, s.mech_coordination, s.ufr, s.contacts);
+    fmt::print("steps {}  simulated time {:.4e} s  dt {:.3e} s  wall-clock {:.1f} s\n", s.step, s.time, s_.dt, now_s() - t0);
+  };
   if (c.kind == "prepare") {
-    HistoryWriter hist(c.output + "/history");
-    Simulation sim = prepare_specimen(c, &hist);
     hist.write();
     write_checkpoint(sim, c.output + "/confined.h5", provenance(c));
     write_lammps_data(sim, c.output + "/confined.data");
     write_lammps_dump(sim, c.output + "/confined.dump", false);
-    const State s = sim.measure();
-    fmt::print("specimen: {} grains, cube {:.3f} x {:.3f} x {:.3f} mm, density scaling {}\n", s.particles,
-               s.length[0] * 1e3, s.length[1] * 1e3, s.length[2] * 1e3, sim.prm.density_scale);
-    fmt::print("stress (MPa): sx {:.4f}  sy {:.4f}  sz {:.4f}\n", s.stress[0] * 1e-6, s.stress[1] * 1e-6, s.stress[2] * 1e-6);
-    fmt::print("porosity {:.4f}  coordination {:.3f} (mechanical {:.3f})  ufr {:.2e}  contacts {}\n", s.porosity,
-               s.coordination, s.mech_coordination, s.ufr, s.contacts);
-    fmt::print("steps {}  simulated time {:.4e} s  dt {:.3e} s  wall-clock {:.1f} s\n", s.step, s.time, sim.dt, now_s() - t0);
+    summary(sim);
     fmt::print("wrote {}/confined.h5, confined.data, confined.dump, history.csv, history.h5\n", c.output);
     return 0;
   }
-  if (c.kind == "envelope") {
-    EnvelopeSpec es = envelope_spec(c);
-    HistoryWriter hist(c.output + "/history");
-    Simulation sim = prepare_specimen(c, &hist);
-    hist.write();
-    write_checkpoint(sim, c.output + "/initial.h5", provenance(c));
-    sim.prm.threads = 1;
-    const double tp = now_s();
-    const Envelope env = run_envelope(sim, es, sim.hook, [&](int done, int total) {
-      const double el = now_s() - tp;
-      fmt::print(stderr, "[envelope] probes {}/{}  elapsed {:.0f}s  ETA {:.0f}s\n", done, total, el,
-                 el / done * (total - done));
+  if (c.kind == "oedometer" || (c.kind == "envelope" && c.oedometer)) {
+    JobConfig cc = c;
+    if (c.kind == "envelope") {  // the path up to the probed point only
+      const size_t k = std::find(c.oedo.names.begin(), c.oedo.names.end(), c.oedo.probe_at) - c.oedo.names.begin();
+      cc.oedo.points.resize(k + 1);
+      cc.oedo.names.resize(k + 1);
+    }
+    Progress pg;
+    pg.begin("oedometer", cc.oedo.max_steps);
+    ResultsTable path;
+    const auto pts = run_oedometer(sim, crush.get(), cc, c.output, &path, [&](const Simulation& s, const State& m) {
+      pg.report(s, m, 0);
+      hist.add("oedometer", m);
     });
-    ResultsTable t = env.table();
-    t.attrs["density_scale"] = fmt::format("{}", sim.prm.density_scale);
-    t.attrs["damping"] = fmt::format("{}", sim.prm.damping);
-    t.write(c.output + "/envelope");
-    env.summary().write(c.output + "/envelope_summary");
-    const State s = sim.measure();
-    fmt::print("initial state: {} grains, s = ({:.3f}, {:.3f}, {:.3f}) MPa, porosity {:.4f}\n", s.particles,
-               s.stress[0] * 1e-6, s.stress[1] * 1e-6, s.stress[2] * 1e-6, s.porosity);
-    const ResultsTable sm = env.summary();
-    const char* names[4] = {"total", "elastic", "plastic-uncrushable", "plastic-crushing"};
-    for (int k = 0; k < 4; ++k)
-      fmt::print("{:>20}: flow direction {:7.1f} deg (scatter {:5.1f}, {} probes), cosine fit A={:.3e} a0={:.1f} deg\n",
-                 names[k], sm.cols[7][k], sm.cols[8][k], (int)sm.cols[9][k], sm.cols[1][k], sm.cols[3][k]);
-    fmt::print("{} probes in {:.1f} s ({:.2f} s per probe); total wall-clock {:.1f} s\n", 3 * es.directions,
-               now_s() - tp, (now_s() - tp) / (3 * es.directions), now_s() - t0);
-    const std::string plot = std::string(CRUSHPROBE_SOURCE_DIR) + "/paper_figures/plot_envelope.py";
-    const std::string cmd = "/usr/bin/python3 '" + plot + "' '" + c.output + "/envelope.csv' '" + c.output + "/envelope.png'";
-    if (std::system(cmd.c_str()) == 0) fmt::print("wrote {}/envelope.png\n", c.output);
-    else fmt::print(stderr, "plot skipped: '{}' failed\n", cmd);
-    fmt::print("wrote {}/envelope.csv, envelope.h5, envelope_summary.csv, initial.h5, history.csv\n", c.output);
-    return 0;
+    path.write(c.output + "/oedometer_path");
+    hist.write();
+    if (crush) write_crush_events(*crush, c.output + "/crushing_events");
+    fmt::print("{:<8}{}   wall-clock\n", "", Table2Row::header());
+    for (const auto& p : pts) fmt::print("{:<8}{}   {:.0f} s\n", c.specimen.preset, p.row.format(), p.wall_clock_s);
+    if (c.kind == "oedometer") {
+      summary(sim);
+      fmt::print("wrote {}/point_*.h5, oedometer_path.csv/.h5, crushing_events.csv, history.csv\n", c.output);
+      return 0;
+    }
   }
-  throw InputError(c.source + ": key 'job.kind': '" + c.kind + "' is not available in this build yet");
+  // envelope
+  hist.write();
+  {
+    std::vector<std::pair<std::string, std::vector<double>>> extra;
+    if (crush) extra.push_back({"crushing", crush->save()});
+    write_checkpoint(sim, c.output + "/initial.h5", provenance(c), extra);
+  }
+  sim.prm.threads = 1;
+  const double tp = now_s();
+  const Envelope env = run_envelope(sim, es, sim.hook, [&](int done, int total) {
+    const double el = now_s() - tp;
+    fmt::print(stderr, "[envelope] probes {}/{}  elapsed {:.0f}s  ETA {:.0f}s\n", done, total, el, el / done * (total - done));
+  });
+  ResultsTable t = env.table();
+  t.attrs["density_scale"] = fmt::format("{}", sim.prm.density_scale);
+  t.attrs["damping"] = fmt::format("{}", sim.prm.damping);
+  t.attrs["crushing"] = c.crushing ? fmt::format("sigma_lim0={} m={} var={} split={}", c.crush.sigma_lim0, c.crush.m, c.crush.var, c.crush.split) : "off";
+  t.write(c.output + "/envelope");
+  const ResultsTable sm = env.summary();
+  sm.write(c.output + "/envelope_summary");
+  const State s = sim.measure();
+  fmt::print("initial state: {} grains, s = ({:.3f}, {:.3f}, {:.3f}) MPa, porosity {:.4f}\n", s.particles,
+             s.stress[0] * 1e-6, s.stress[1] * 1e-6, s.stress[2] * 1e-6, s.porosity);
+  const char* names[4] = {"total", "elastic", "plastic-uncrushable", "plastic-crushing"};
+  for (int k = 0; k < 4; ++k)
+    fmt::print("{:>20}: flow direction {:7.1f} deg (scatter {:5.1f}, {} probes), cosine fit A={:.3e} a0={:.1f} deg\n",
+               names[k], sm.cols[7][k], sm.cols[8][k], (int)sm.cols[9][k], sm.cols[1][k], sm.cols[3][k]);
+  uint64_t ev = 0, flagged = 0;
+  for (const auto& p : env.probes) {
+    ev += p.ref.crush_events;
+    flagged += !p.ref.equilibrated || p.ref.overshoot || p.ref.mass_lost_fraction > 1e-3;
+  }
+  fmt::print("crushing events in reference probes: {}; probes flagged (not equilibrated, overshoot, mass lost > 0.1 %): {}\n", ev, flagged);
+  fmt::print("{} probes in {:.1f} s ({:.2f} s per probe); total wall-clock {:.1f} s\n", 3 * es.directions, now_s() - tp,
+             (now_s() - tp) / (3 * es.directions), now_s() - t0);
+  const std::string plot = std::string(CRUSHPROBE_SOURCE_DIR) + "/paper_figures/plot_envelope.py";
+  const std::string cmd = "/usr/bin/python3 '" + plot + "' '" + c.output + "/envelope.csv' '" + c.output + "/envelope.png'";
+  if (std::system(cmd.c_str()) == 0) fmt::print("wrote {}/envelope.png\n", c.output);
+  else fmt::print(stderr, "plot skipped: '{}' failed\n", cmd);
+  fmt::print("wrote {}/envelope.csv, envelope.h5, envelope_summary.csv, initial.h5, history.csv\n", c.output);
+  return 0;
+}
+
+int run_table2(const std::vector<std::string>& checkpoints) {
+  fmt::print("{:<24}{}\n", "checkpoint", Table2Row::header());
+  for (const auto& path : checkpoints) {
+    Simulation sim;
+    read_checkpoint(sim, path);
+    sim.init();
+    sim.compute_forces();
+    const auto prov = read_checkpoint_provenance(path);
+    std::unique_ptr<CrushModel> crush;
+    JobConfig c = prov.count("config") ? parse_config(prov.at("config"), path + " (embedded config)")
+                                       : parse_config(default_config_text(), "<embedded default>");
+    if (c.crushing) {
+      crush = std::make_unique<CrushModel>(c.crush);
+      crush->restore(read_checkpoint_extra(path, "crushing"));
+    }
+    const std::string point = prov.count("point") ? prov.at("point") : "-";
+    fmt::print("{:<24}{}\n", std::filesystem::path(path).filename().string(), table2_row(sim, crush.get(), point, c.grading).format());
+  }
+  return 0;
 }
 
 int run_bench(const std::string& preset, double pressure, uint64_t steps, const std::string& threads,

@@ -1,6 +1,7 @@
 // The jobs the crushprobe program runs (one per [job].kind), shared by the CLI subcommands.
 #pragma once
 #include <string>
+#include <vector>
 
 #include "solver/config.hpp"
 
@@ -19,6 +20,8 @@ struct Progress {
 Simulation prepare_specimen(const JobConfig& c, class HistoryWriter* hist);
 
 int run_job(const JobConfig& c);
+int run_calibrate(const JobConfig& c, double target_events, double lo, double hi, int max_iter);
+int run_table2(const std::vector<std::string>& checkpoints);
 int run_bench(const std::string& preset, double pressure, uint64_t steps, const std::string& threads,
               const std::string& checkpoint);
 

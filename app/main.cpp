@@ -31,6 +31,20 @@ int main(int argc, char** argv) {
   bench->add_option("--threads", thr, "comma-separated thread counts");
   bench->add_option("--checkpoint", ckpt, "use this packed specimen instead of preparing one");
 
+  std::vector<std::string> t2files;
+  auto* table2 = app.add_subcommand("table2", "print the paper's Table-2 row (counts by generation, stresses, porosity) of checkpoints");
+  table2->add_option("checkpoints", t2files, "checkpoint files (e.g. out/oedometer/point_A.h5)")->required();
+
+  std::string cfile;
+  double target = 218, lo = 3e8, hi = 3e9;
+  int iters = 8;
+  auto* calib = app.add_subcommand("calibrate", "calibrate crushing.sigma_lim0 to the Table-2 events at point A (GSL Brent)");
+  calib->add_option("file", cfile, "job file with [crushing] and [oedometer] sections")->required();
+  calib->add_option("--events", target, "target crushing events at A (paper Table 2: small 22, mid 218, large 406)");
+  calib->add_option("--lo", lo, "lower bracket of sigma_lim0 [Pa]");
+  calib->add_option("--hi", hi, "upper bracket of sigma_lim0 [Pa]");
+  calib->add_option("--max-iter", iters, "Brent iterations");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -42,6 +56,8 @@ int main(int argc, char** argv) {
       std::cout << cp::default_config_text();
       return 0;
     }
+    if (calib->parsed()) return cp::run_calibrate(cp::load_config(cfile), target, lo, hi, iters);
+    if (table2->parsed()) return cp::run_table2(t2files);
     if (bench->parsed()) return cp::run_bench(preset, pressure, steps, thr, ckpt);
     cp::JobConfig c = file.empty() ? cp::parse_config(cp::default_config_text(), "<embedded default>") : cp::load_config(file);
     if (threads > 0) c.threads = c.solver.threads = threads;

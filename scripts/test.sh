@@ -6,4 +6,6 @@ cd "$(dirname "$0")/.."
 bash scripts/install-deps.sh
 bash scripts/build.sh
 export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
+# ctest -j runs several test processes at once: idle OpenMP threads must sleep, not spin, or they starve each other.
+export OMP_WAIT_POLICY=PASSIVE
 ctest --test-dir build -LE long --output-on-failure -j"$(nproc)" --timeout 900

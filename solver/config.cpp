@@ -1,5 +1,6 @@
 #include "solver/config.hpp"
 
+#include <algorithm>
 #include <fstream>
 #include <set>
 #include <sstream>
@@ -103,6 +104,12 @@ class Reader {
     if (!v) fail(key, "expected an integer");
     if (*v < lo) fail(key, "must be >= " + std::to_string(lo));
     return *v;
+  }
+  bool flag(const std::string& key, bool def) {
+    const toml::node* n = node(key);
+    if (!n) return def;
+    if (auto v = n->value_exact<bool>()) return *v;
+    fail(key, "expected true or false");
   }
   std::string str(const std::string& key, const std::string& def) {
     const toml::node* n = node(key);
@@ -223,8 +230,51 @@ JobConfig parse_config(const std::string& text, const std::string& source) {
   k.max_rate = r.positive("confinement.max_rate", k.max_rate);
   k.hold_ufr = r.positive("confinement.hold_ufr", k.hold_ufr);
 
-  // Sections parsed by the crushing and probe layers.
-  const std::set<std::string> open = {"crushing", "probe", "envelope", "oedometer", "campaign"};
+  if (root.contains("crushing")) {
+    CrushParams& q = c.crush;
+    c.crushing = r.flag("crushing.enabled", true);
+    q.sigma_lim0 = r.positive("crushing.sigma_lim0", 1.0);
+    if (!r.node("crushing.sigma_lim0")) r.fail("crushing.sigma_lim0", "required when [crushing] is present");
+    q.d0 = r.positive("crushing.d0", q.d0);
+    q.m = r.positive("crushing.m", q.m);
+    q.var = r.nonneg("crushing.var", q.var);
+    q.split = r.str("crushing.split", q.split);
+    if (q.split != "14" && q.split != "57" && q.split != "delete") r.fail("crushing.split", "must be \"14\", \"57\" or \"delete\"");
+    const std::string o = r.str("crushing.orientation", "random");
+    if (o != "random" && o != "global") r.fail("crushing.orientation", "must be random or global");
+    q.orientation = o == "random" ? SplitOrientation::Random : SplitOrientation::Global;
+    q.min_diameter = r.nonneg("crushing.min_diameter", q.min_diameter);
+    q.check_interval = (uint64_t)r.integer("crushing.check_interval", (int64_t)q.check_interval, 1);
+    q.walls_crush = r.flag("crushing.walls_crush", q.walls_crush);
+    c.grading.fractal_D = r.positive("crushing.fractal_D", c.grading.fractal_D);
+    if (c.grading.fractal_D >= 3) r.fail("crushing.fractal_D", "must be < 3");
+    c.grading.d_max = r.num("crushing.grading_d_max", c.grading.d_max);
+    c.grading.d_min = r.nonneg("crushing.grading_d_min", c.grading.d_min);
+  }
+  if (root.contains("oedometer")) {
+    c.oedometer = true;
+    OedometerConfig& o = c.oedo;
+    if (const toml::node* n = r.node("oedometer.points")) {
+      const toml::array* arr = n->as_array();
+      if (!arr || arr->empty()) r.fail("oedometer.points", "expected a non-empty array of sigma_z values [Pa]");
+      o.points.clear();
+      for (const auto& v : *arr) {
+        auto d = v.value<double>();
+        if (!d || !(*d > 0)) r.fail("oedometer.points", "each point must be a stress > 0");
+        o.points.push_back(*d);
+      }
+      o.names.clear();
+      for (size_t k = 0; k < o.points.size(); ++k) o.names.push_back(std::string(1, char('A' + k)));
+    }
+    o.rate = r.positive("oedometer.rate", o.rate);
+    o.hold_ufr = r.positive("oedometer.hold_ufr", o.hold_ufr);
+    o.max_steps = (uint64_t)r.integer("oedometer.max_steps", (int64_t)o.max_steps, 1);
+    o.probe_at = r.str("oedometer.probe_at", o.probe_at);
+    if (std::find(o.names.begin(), o.names.end(), o.probe_at) == o.names.end())
+      r.fail("oedometer.probe_at", "must name one of the points (A, B, ...)");
+  }
+  // Sections parsed by the probe layer.
+  const std::set<std::string> open = {"probe", "envelope", "campaign"};
   r.check_unknown(open);
   c.raw = text;
   return c;

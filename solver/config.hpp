@@ -4,6 +4,8 @@
 #include <string>
 #include <vector>
 
+#include "solver/crushing/crushing.hpp"
+#include "solver/crushing/grading.hpp"
 #include "solver/simulation.hpp"
 #include "solver/specimen.hpp"
 
@@ -17,6 +19,17 @@ struct ConfinementConfig {
   double hold_ufr = 5e-3;         // unbalanced-force ratio to finish the hold at the true friction
 };
 
+// The oedometric path of the paper (§4.2, Fig. 5b): lateral walls fixed, sigma_z loaded to A, on to B,
+// unloaded to C; a checkpoint at each point.
+struct OedometerConfig {
+  std::vector<double> points = {31.5e6, 50e6, 31.5e6};   // sigma_z targets [Pa] (A, B, C)
+  std::vector<std::string> names = {"A", "B", "C"};
+  double rate = 20.0;           // axial strain rate while loading/unloading [1/s] (inertial number << 1e-3)
+  double hold_ufr = 5e-3;       // equilibrium at each point
+  uint64_t max_steps = 3000000; // per leg
+  std::string probe_at = "A";   // envelope job with an oedometer section: the point probed
+};
+
 struct JobConfig {
   std::string source = "<embedded default>";
   std::string kind = "prepare";   // prepare | oedometer | envelope | campaign
@@ -28,6 +41,11 @@ struct JobConfig {
   WallMaterial walls;
   SolverParams solver;
   ConfinementConfig confinement;
+  bool crushing = false;          // [crushing] enabled
+  CrushParams crush;
+  GradingParams grading;
+  bool oedometer = false;         // an [oedometer] section is present: the path precedes the probes
+  OedometerConfig oedo;
   uint64_t progress_interval = 2000;  // steps between progress lines / history rows
   // Sections owned by later stages of the pipeline are kept as raw TOML text for their own parsers.
   std::string raw;

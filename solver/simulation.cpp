@@ -541,6 +541,15 @@ StageResult Simulation::run_stage(const Stage& st, const std::function<void(cons
     if ((k + 1) % check != 0) continue;
     const State s = measure();
     if (on_check) on_check(*this, s);
+    if (st.stop_stress > 0) {
+      const double rate = st.axis[st.stop_axis].rate, sv = s.stress[st.stop_axis];
+      if ((rate >= 0 && sv >= st.stop_stress) || (rate < 0 && sv <= st.stop_stress)) {
+        r.converged = true;
+        r.reason = "stop stress reached";
+        break;
+      }
+      continue;
+    }
     if (k + 1 < st.min_steps || lam < 1.0) continue;
     bool ok = s.ufr < st.ufr_tol;
     bool strain_done = st.strain_target <= 0;

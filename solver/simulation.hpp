@@ -55,6 +55,8 @@ struct Stage {
   double friction_override = -1; // >= 0: grain friction during this stage only (e.g. 0 for dense packing)
   double max_rate = -1;          // > 0: servo speed cap of this stage [1/s] (else SolverParams::servo_max_rate)
   uint64_t check_interval = 100; // steps between completion checks / history rows
+  double stop_stress = 0;        // > 0: stop when the stress of stop_axis reaches it (strain-controlled loading)
+  int stop_axis = 2;
 };
 
 struct StageResult {

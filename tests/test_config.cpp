@@ -37,6 +37,11 @@ TEST(Config, BadInputNamesFileAndKey) {
       {"[job]\nthreads = 0\n", "job.toml: key 'job.threads': must be >= 1"},
       {"[solver]\ndamping = 1.5\n", "job.toml: key 'solver.damping': must be < 1"},
       {"[job\n", "job.toml: line 1:"},
+      {"[crushing]\nm = 10.0\n", "job.toml: key 'crushing.sigma_lim0': required"},
+      {"[crushing]\nsigma_lim0 = 1e9\nsplit = \"13\"\n", "job.toml: key 'crushing.split':"},
+      {"[crushing]\nsigma_lim0 = 1e9\nenabled = \"yes\"\n", "job.toml: key 'crushing.enabled': expected true or false"},
+      {"[oedometer]\npoints = [31.5e6, -1.0]\n", "job.toml: key 'oedometer.points':"},
+      {"[oedometer]\nprobe_at = \"D\"\n", "job.toml: key 'oedometer.probe_at':"},
   };
   for (const auto& c : cases) {
     const std::string e = error_of(c.text);
@@ -47,4 +52,16 @@ TEST(Config, BadInputNamesFileAndKey) {
 
 TEST(Config, MissingFileIsInputError) {
   EXPECT_THROW(load_config("/nonexistent/job.toml"), InputError);
+}
+
+TEST(Config, CrushingAndOedometerSections) {
+  const JobConfig c = parse_config(
+      "[crushing]\nsigma_lim0 = 1.5e9\nsplit = \"57\"\nvar = 0.2\n[oedometer]\npoints = [1e7, 2e7]\nprobe_at = \"B\"\n", "j.toml");
+  EXPECT_TRUE(c.crushing);
+  EXPECT_DOUBLE_EQ(c.crush.sigma_lim0, 1.5e9);
+  EXPECT_EQ(c.crush.split, "57");
+  EXPECT_DOUBLE_EQ(c.crush.var, 0.2);
+  ASSERT_EQ(c.oedo.points.size(), 2u);
+  EXPECT_EQ(c.oedo.names[1], "B");
+  EXPECT_EQ(c.oedo.probe_at, "B");
 }

@@ -69,6 +69,13 @@ class CrushModel : public StepHook {
   double draw(const Simulation& sim, uint64_t id, double radius) const;
 
   void after_step(Simulation& sim) override;
+  std::unique_ptr<StepHook> clone() const override { return std::make_unique<CrushModel>(*this); }
+  uint64_t event_count() const override { return total_events_; }
+  std::vector<uint64_t> event_ids() const override {
+    std::vector<uint64_t> ids;
+    for (const auto& e : events_) ids.push_back(e.id);
+    return ids;
+  }
   // Break the grains with these ids now, whatever their strength (the "pure crushing" probe, paper §4.3).
   // Unknown ids are ignored. Returns the number broken.
   size_t break_grains(Simulation& sim, const std::vector<uint64_t>& ids);
@@ -76,7 +83,7 @@ class CrushModel : public StepHook {
   const std::vector<CrushEvent>& events() const { return events_; }
   void clear_events() { events_.clear(); }
   uint64_t total_events() const { return total_events_; }
-  double mass_lost() const { return mass_lost_; }
+  double mass_lost() const override { return mass_lost_; }
   // Events counted by the mother's generation (index 0: original grains broke).
   const std::vector<uint64_t>& events_by_generation() const { return by_gen_; }
 

@@ -1,0 +1,95 @@
+#include "probes/paths.hpp"
+
+#include <fmt/core.h>
+
+#include <chrono>
+
+#include "solver/io/checkpoint.hpp"
+
+namespace cp {
+
+std::string Table2Row::header() {
+  return "point      N0        N   1st gen   2nd gen   3rd gen  events   sz[MPa] sx[MPa] sy[MPa]  sx/sz      n      I_G  mass lost";
+}
+
+std::string Table2Row::format() const {
+  auto g = [&](size_t k) { return k < by_generation.size() ? by_generation[k] : 0; };
+  return fmt::format("{:<6} {:>6} {:>8} {:>9} {:>9} {:>9} {:>7} {:>9.2f} {:>7.2f} {:>7.2f} {:>6.3f} {:>7.3f} {:>7.3f} {:>8.3f}%", point,
+                     n0, n, g(0), g(1), g(2), events, sz * 1e-6, sx * 1e-6, sy * 1e-6, sz > 0 ? 0.5 * (sx + sy) / sz : 0,
+                     porosity, grading_index, 100 * mass_lost_fraction);
+}
+
+Table2Row table2_row(const Simulation& sim, const CrushModel* crush, const std::string& point, const GradingParams& gp) {
+  Table2Row r;
+  r.point = point;
+  r.n = sim.p.size();
+  r.by_generation = particles_by_generation(sim.p);
+  const double lost = crush ? crush->mass_lost() : 0.0;
+  if (crush) {
+    r.events_by_generation = crush->events_by_generation();
+    r.events = crush->total_events();
+  }
+  // N0: grains never broken + the original grains that broke (1 -> 14 keeps N = N0 + 13 events for "14").
+  r.n0 = (r.by_generation.empty() ? 0 : r.by_generation[0]) + (r.events_by_generation.empty() ? 0 : r.events_by_generation[0]);
+  const State s = sim.measure();
+  r.sx = s.stress[0], r.sy = s.stress[1], r.sz = s.stress[2], r.porosity = s.porosity;
+  r.grading_index = grading_index(sim, lost, gp);
+  const double m = solid_mass(sim);
+  r.mass_lost_fraction = lost / (m + lost);
+  return r;
+}
+
+std::vector<OedometerPoint> run_oedometer(Simulation& sim, CrushModel* crush, const JobConfig& c, const std::string& out,
+                                          ResultsTable* path, const std::function<void(const Simulation&, const State&)>& progress) {
+  std::vector<OedometerPoint> pts;
+  std::vector<double> col[8];
+  auto record = [&](const Simulation& s, const State& m) {
+    if (progress) progress(s, m);
+    const double lost = crush ? crush->mass_lost() : 0.0;
+    col[0].push_back(m.stress[2]), col[1].push_back(m.stress[0]), col[2].push_back(m.stress[1]);
+    col[3].push_back(m.porosity), col[4].push_back(crush ? (double)crush->total_events() : 0.0);
+    col[5].push_back(grading_index(s, lost, c.grading)), col[6].push_back((double)m.particles), col[7].push_back(m.strain[2]);
+  };
+  sim.reset_reference_lengths();
+  for (size_t k = 0; k < c.oedo.points.size(); ++k) {
+    const auto t0 = std::chrono::steady_clock::now();
+    const double target = c.oedo.points[k];
+    // Leg: strain-controlled z at the path rate until sz reaches the target, lateral walls fixed.
+    Stage leg;
+    leg.name = "oedometer_to_" + c.oedo.names[k];
+    leg.axis[2].mode = AxisControl::Mode::Strain;
+    leg.axis[2].rate = sim.wall_stress(2) < target ? c.oedo.rate : -c.oedo.rate;
+    leg.stop_stress = target;
+    leg.stop_axis = 2;
+    leg.max_steps = c.oedo.max_steps;
+    leg.check_interval = std::max<uint64_t>(1, c.progress_interval / 4);
+    StageResult r1 = sim.run_stage(leg, record);
+    // Hold: servo on z at the target until equilibrium.
+    Stage hold;
+    hold.name = "hold_" + c.oedo.names[k];
+    hold.axis[2].mode = AxisControl::Mode::Stress;
+    hold.axis[2].target = hold.axis[2].start = target;
+    hold.ufr_tol = c.oedo.hold_ufr;
+    hold.max_steps = c.oedo.max_steps;
+    hold.check_interval = leg.check_interval;
+    StageResult r2 = sim.run_stage(hold, record);
+    OedometerPoint p;
+    p.name = c.oedo.names[k];
+    p.checkpoint = out + "/point_" + p.name + ".h5";
+    std::vector<std::pair<std::string, std::vector<double>>> extra;
+    if (crush) extra.push_back({"crushing", crush->save()});
+    write_checkpoint(sim, p.checkpoint, {{"point", p.name}, {"job_source", c.source}, {"config", c.raw}}, extra);
+    p.row = table2_row(sim, crush, p.name, c.grading);
+    p.wall_clock_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    fmt::print(stderr, "[oedometer] point {} ({:.1f} MPa): {} / {}; {:.0f} s\n", p.name, target * 1e-6, r1.reason, r2.reason, p.wall_clock_s);
+    pts.push_back(p);
+  }
+  if (path) {
+    const char* names[8] = {"sz", "sx", "sy", "porosity", "events", "grading_index", "particles", "ez"};
+    for (int k = 0; k < 8; ++k) path->add(names[k], col[k]);
+    path->attrs["density_scale"] = fmt::format("{}", sim.prm.density_scale);
+  }
+  return pts;
+}
+
+}  // namespace cp
