@@ -1,0 +1,142 @@
+"""Shared helpers of the paper_figures scripts (not a figure): reading crushprobe's results tables, Rendulic
+angles, the truncated-cosine fit model and the response-envelope drawing used by Fig. 6 and Fig. 17.
+
+crushprobe's tables (probes/results_table.cpp) are CSV files with '# key: value' comment lines (the HDF5
+attributes) above one header line of column names; values are written with %.17g, NaN as 'nan'."""
+import math
+
+import numpy as np
+
+# Rendulic plane (paper eqs 8-10): de_r = sqrt(2) de_x, alpha = atan2(de_z, de_r) in [0, 360).
+# Purely volumetric: de_x = de_z -> alpha = atan(1/sqrt 2); purely deviatoric: de_z + 2 de_x = 0.
+VOLUMETRIC_DEG = (math.degrees(math.atan2(1.0, math.sqrt(2.0))), math.degrees(math.atan2(1.0, math.sqrt(2.0))) + 180)
+DEVIATORIC_DEG = (180 - math.degrees(math.atan(math.sqrt(2.0))), 360 - math.degrees(math.atan(math.sqrt(2.0))))
+
+
+def read_table(path):
+    """(structured array, {attr: value}) of a crushprobe CSV table; always at least 1-D."""
+    attrs, skip = {}, 0
+    with open(path, encoding="utf-8") as f:
+        for line in f:
+            if not line.startswith("#"):
+                break
+            skip += 1
+            key, _, value = line[1:].partition(":")
+            attrs[key.strip()] = value.strip()
+    # skip_header: with names=True, genfromtxt would otherwise take the first '# key: value' line as the header.
+    d = np.genfromtxt(path, delimiter=",", names=True, comments="#", skip_header=skip)
+    return np.atleast_1d(d), attrs
+
+
+def has(d, *names):
+    return all(n in (d.dtype.names or ()) for n in names)
+
+
+def angle_deg(y, x):
+    """atan2 mapped to [0, 360), as crushprobe's angle_deg."""
+    return np.mod(np.degrees(np.arctan2(y, x)), 360.0)
+
+
+def truncated_cosine(alpha_deg, A, a0_deg, B):
+    """Paper Fig. 7 fit (Calvetti et al. 2003): y = max(0, A cos(alpha - alpha0) + B)."""
+    return np.maximum(0.0, A * np.cos(np.radians(alpha_deg - a0_deg)) + B)
+
+
+def fit_truncated_cosine(alpha_deg, y):
+    """Least-squares (A, alpha0_deg, B) by a scan over alpha0 with linear least squares in (A, B) on the
+    active set; a stand-in where crushprobe's summary has no fit (e.g. the total plastic strain)."""
+    ok = np.isfinite(alpha_deg) & np.isfinite(y)
+    a, y = np.radians(alpha_deg[ok]), y[ok]
+    if len(y) < 4 or not np.any(y > 0):
+        return None
+    best = None
+    for a0 in np.radians(np.arange(0.0, 360.0, 1.0)):
+        c = np.cos(a - a0)
+        active = np.ones_like(y, dtype=bool)
+        for _ in range(5):
+            M = np.column_stack([c[active], np.ones(active.sum())])
+            if active.sum() < 2:
+                break
+            (A, B), *_ = np.linalg.lstsq(M, y[active], rcond=None)
+            new = (A * c + B > 0) | (y > 0)
+            if np.array_equal(new, active):
+                break
+            active = new
+        r = np.sum((np.maximum(0, A * c + B) - y) ** 2)
+        if A > 0 and (best is None or r < best[0]):
+            best = (r, A, math.degrees(a0), B)
+    return None if best is None else best[1:]
+
+
+def convention_label(attrs):
+    """x-axis label of the stress-probe direction, from the table's angle_convention comment."""
+    conv = attrs.get("angle_convention", "rendulic").split()[0] if attrs.get("angle_convention") else "rendulic"
+    if conv == "xz":
+        return r"$\alpha_{\Delta\sigma}$ [deg] = atan($\Delta\sigma_z/\Delta\sigma_x$) (xz)"
+    return r"$\alpha_{\Delta\sigma}$ [deg] = atan($\Delta\sigma_z/\Delta\sigma_r$), $\Delta\sigma_r=\sqrt{2}\Delta\sigma_x$"
+
+
+def _closed(v):
+    v = np.asarray(v, dtype=float)
+    return np.append(v, v[:1])
+
+
+def draw_envelopes(ax, d, ms=3, arrows=True, legend=True):
+    """Response envelopes (elastic, elasto-plastic, elasto-plastic-crushable) and the plastic increments of one
+    table on one axis, in the strain Rendulic plane. Missing models are skipped; NaN rows leave gaps."""
+    order = np.argsort(d["alpha_sigma_deg"]) if has(d, "alpha_sigma_deg") else slice(None)
+    for tag, label, style in (("e", "elastic", "k-"), ("ep", "elasto-plastic (no crushing)", "b-"),
+                              ("ref", "elasto-plastic-crushable", "r-")):
+        if has(d, "de_r_" + tag, "de_z_" + tag):
+            ax.plot(_closed(d["de_r_" + tag][order]), _closed(d["de_z_" + tag][order]), style, marker="o", ms=ms,
+                    lw=1, label=label)
+    for tag, label, c in (("pu", "plastic uncrushable", "tab:cyan"), ("pc", "plastic crushing", "tab:orange")):
+        if not has(d, "de_r_" + tag, "de_z_" + tag):
+            continue
+        r, z = d["de_r_" + tag], d["de_z_" + tag]
+        if arrows:
+            for ri, zi in zip(r, z):
+                if np.isfinite(ri) and np.isfinite(zi) and (ri or zi):
+                    ax.annotate("", xy=(ri, zi), xytext=(0, 0), arrowprops=dict(arrowstyle="->", color=c, lw=0.8))
+        ax.plot(r, z, "d", color=c, ms=ms, label=label)
+    finish_rendulic(ax, legend)
+
+
+def finish_rendulic(ax, legend=True):
+    """Square symmetric limits, the purely deviatoric/volumetric directions, axis labels."""
+    vals = []
+    for line in ax.get_lines():
+        vals += [np.asarray(line.get_xdata(), float), np.asarray(line.get_ydata(), float)]
+    vals += [np.array(ax.get_xlim()), np.array(ax.get_ylim())]
+    v = np.abs(np.concatenate(vals))
+    v = v[np.isfinite(v)]
+    lim = 1.1 * max(1e-12, v.max() if v.size else 1e-12)
+    ax.set_xlim(-lim, lim)
+    ax.set_ylim(-lim, lim)
+    t = np.linspace(-lim, lim, 2)
+    ax.plot(t, -t * math.sqrt(2), ":", color="grey", lw=0.8, label="purely deviatoric")
+    ax.plot(t, t / math.sqrt(2), "--", color="grey", lw=0.8, label="purely volumetric")
+    ax.axhline(0, color="grey", lw=0.4)
+    ax.axvline(0, color="grey", lw=0.4)
+    ax.set_aspect("equal")
+    ax.ticklabel_format(style="sci", scilimits=(-3, 3))
+    ax.xaxis.get_offset_text().set_fontsize(7)
+    ax.yaxis.get_offset_text().set_fontsize(7)
+    ax.set_xlabel(r"$\Delta\varepsilon_r = \sqrt{2}\,\Delta\varepsilon_x$")
+    ax.set_ylabel(r"$\Delta\varepsilon_z$")
+    if legend:
+        ax.legend(fontsize=7, loc="best")
+
+
+# Paper Table 2 ("Initial conditions of the numerical samples", oedometric path; /work/shared/model-parameters.md
+# §2 and the seed text): particles by generation, crushing events (1st + 2nd generation), stresses [MPa],
+# porosity. The paper gives no I_G or mass lost in this table.
+PAPER_TABLE2 = [
+    # sample, point, N0, N, 1st gen, 2nd gen, 3rd gen, events, sz, sx, sy, n
+    ("small", "A", 4389, 4675, 4367, 308, 0, 22, 31.5, 10.0, 10.0, 0.336),
+    ("mid", "A", 10397, 13231, 10180, 3037, 14, 218, 31.5, 11.1, 11.3, 0.319),
+    ("large", "A", 35083, 40361, 34679, 5654, 28, 406, 31.5, 12.0, 12.0, 0.324),
+    ("mid", "B", 10397, 21785, 9583, 11334, 868, 876, 50.0, 22.0, 22.0, 0.268),
+    ("mid", "C", 10397, 21785, 9583, 11334, 868, 876, 31.5, 20.0, 20.0, 0.281),
+]
+TABLE2_FIELDS = ("N0", "N", "gen1", "gen2", "gen3", "events", "sz", "sx", "sy", "n")

@@ -1,0 +1,161 @@
+#!/usr/bin/python3
+"""Synthetic crushprobe outputs for testing the figure scripts (not a figure of the paper): files with the
+exact names, comment headers and columns crushprobe writes (probes/envelope.cpp Envelope::table and ::summary,
+probes/paths.cpp run_oedometer and Table2Row::format, probes/campaign.cpp campaign_table), filled with a toy
+elastic + two-mechanism plastic response shaped like the paper's point A (crushing flow at ~105 deg,
+uncrushable flow near purely deviatoric, no plastic strain around 250 deg). Used by tests/test_figures.sh.
+Usage: /usr/bin/python3 synthetic.py OUTDIR
+  writes OUTDIR/env/envelope.csv, env/envelope_summary.csv, small/oedometer_path.csv, mid/oedometer_path.csv,
+  tables/<state>__<study>.csv (4 states x 1 study), table2.txt (`crushprobe table2` text) and
+  oedometer_stdout.txt (the oedometer job's table)"""
+import math
+import os
+import sys
+
+import numpy as np
+
+SQ2 = math.sqrt(2.0)
+
+
+def write_table(path, attrs, cols):
+    os.makedirs(os.path.dirname(path), exist_ok=True)
+    n = len(next(iter(cols.values())))
+    with open(path, "w", encoding="utf-8") as f:
+        for k in sorted(attrs):
+            f.write(f"# {k}: {attrs[k]}\n")
+        f.write(",".join(cols) + "\n")
+        for i in range(n):
+            f.write(",".join(f"{float(v[i]):.17g}" for v in cols.values()) + "\n")
+
+
+def unit(deg):
+    return np.array([math.cos(math.radians(deg)), math.sin(math.radians(deg))])
+
+
+def toy_envelope(ndir=16, loading_deg=45.0, scale=1.0, nan_row=False):
+    """Columns of Envelope::table for a toy material; strains as (r, z) in the Rendulic plane."""
+    alpha = np.arange(ndir) * 360.0 / ndir
+    ds = 1e4 * np.column_stack([np.cos(np.radians(alpha)) / SQ2, np.sin(np.radians(alpha))])  # (dsx, dsz)
+    # Elastic compliance on (dsx, dsz) -> (dex, dez); strains compression positive.
+    C = np.array([[2.0e-9, -0.5e-9], [-0.5e-9, 1.2e-9]])
+    de_e = ds @ C.T
+    load = np.cos(np.radians(alpha - (loading_deg + 60.0)))
+    m_pu = scale * np.maximum(0.0, 3e-6 * load + 0.4e-6)
+    m_pc = scale * np.maximum(0.0, 9e-6 * load - 3e-6)
+    rz = lambda m, deg: m[:, None] * unit(deg)[None, :]
+    pu_rz, pc_rz = rz(m_pu, 122.0), rz(m_pc, 105.0)
+    # Back to (dex, dez): de_r = sqrt(2) de_x.
+    to_xz = lambda v: np.column_stack([v[:, 0] / SQ2, v[:, 1]])
+    de_ep = de_e + to_xz(pu_rz)
+    de_ref = de_ep + to_xz(pc_rz)
+    cols = {"alpha_sigma_deg": alpha, "dsigma_x": ds[:, 0], "dsigma_z": ds[:, 1]}
+    events = {"ref": np.round(m_pc / 1e-6), "ep": 0 * alpha, "e": 0 * alpha}
+    for tag, de in (("ref", de_ref), ("ep", de_ep), ("e", de_e)):
+        cols["de_x_" + tag] = de[:, 0]
+        cols["de_y_" + tag] = de[:, 0]
+        cols["de_z_" + tag] = de[:, 1]
+        cols["de_r_" + tag] = SQ2 * de[:, 0]
+        cols["alpha_de_" + tag + "_deg"] = np.mod(np.degrees(np.arctan2(de[:, 1], SQ2 * de[:, 0])), 360)
+        cols["events_" + tag] = events[tag]
+        cols["mass_lost_" + tag] = events[tag] * 1e-5
+        cols["equilibrated_" + tag] = np.ones(ndir)
+        cols["overshoot_" + tag] = np.zeros(ndir)
+        cols["steps_" + tag] = 4500 + 100 * events[tag]
+    cols["de_r_pu"], cols["de_z_pu"] = pu_rz[:, 0], pu_rz[:, 1]
+    cols["de_r_pc"], cols["de_z_pc"] = pc_rz[:, 0], pc_rz[:, 1]
+    if nan_row:  # a probe that failed: crushprobe writes nan
+        for k in cols:
+            if k != "alpha_sigma_deg":
+                cols[k][3] = np.nan
+    fits = [(None, None), (None, None), (3e-6, 0.4e-6), (9e-6, -3e-6)]
+    return cols, fits, loading_deg + 60.0
+
+
+ENV_ATTRS = {"angle_convention": "rendulic (rendulic: alpha = atan(dz/dr), dr = sqrt(2) dx, paper eqs 9-10; "
+                                 "xz: atan(dz/dx))",
+             "damping": "0.6", "density_scale": "1", "strain_sign": "compression positive",
+             "crushing": "sigma_lim0=5e8 m=10 var=0.35 split=14"}
+
+
+def write_envelope(out):
+    cols, fits, a0 = toy_envelope(nan_row=True)
+    write_table(os.path.join(out, "env", "envelope.csv"), ENV_ATTRS, cols)
+    names = ["total", "elastic", "plastic_uncrushable", "plastic_crushing"]
+    s = {k: [] for k in ("component", "fit_A", "fit_A_err", "fit_alpha0_deg", "fit_alpha0_err_deg", "fit_B",
+                         "fit_B_err", "flow_direction_deg", "flow_scatter_deg", "flow_probes_used")}
+    flows = [np.nan, np.nan, 122.0, 105.0]
+    for k in range(4):
+        A, B = fits[k]
+        s["component"].append(k)
+        s["fit_A"].append(A if A is not None else np.nan)
+        s["fit_A_err"].append(0.0)
+        s["fit_alpha0_deg"].append(a0 if A is not None else np.nan)
+        s["fit_alpha0_err_deg"].append(0.0)
+        s["fit_B"].append(B if B is not None else np.nan)
+        s["fit_B_err"].append(0.0)
+        s["flow_direction_deg"].append(flows[k])
+        s["flow_scatter_deg"].append(2.0)
+        s["flow_probes_used"].append(8)
+    write_table(os.path.join(out, "env", "envelope_summary.csv"), {f"component_{k}": names[k] for k in range(4)}, s)
+
+
+def write_oedometer(out):
+    for folder, k0, n_end in (("small", 0.31, 0.336), ("mid", 0.36, 0.319)):
+        sz = np.concatenate([np.geomspace(1e6, 31.5e6, 60), np.full(10, 31.5e6), np.geomspace(31.5e6, 50e6, 30),
+                             np.full(10, 50e6), np.geomspace(50e6, 31.5e6, 20), np.full(10, 31.5e6)])
+        peak = np.maximum.accumulate(sz)
+        k = k0 + 0.08 * np.log(peak / 1e6) / np.log(50) + 0.3 * (1 - sz / peak)
+        sx = k * sz
+        n = 0.42 - (0.42 - n_end) * np.log(peak / 1e6) / np.log(31.5) + 0.01 * (1 - sz / peak)
+        events = np.round(800 * (np.maximum(peak - 10e6, 0) / 40e6) ** 2)
+        cols = {"sz": sz, "sx": sx, "sy": sx * 1.01, "porosity": n, "events": events,
+                "grading_index": 0.05 + events / 2000, "particles": 10397 + 13 * events, "ez": np.cumsum(1e-4 * np.ones(len(sz)))}
+        write_table(os.path.join(out, folder, "oedometer_path.csv"), {"density_scale": "1"}, cols)
+
+
+HEADER = ("point      N0        N   1st gen   2nd gen   3rd gen  events   sz[MPa] sx[MPa] sy[MPa]  sx/sz      n      I_G"
+          "  mass lost")
+
+
+def row(point, n0, n, g, events, sz, sx, sy, por, ig, lost):
+    return (f"{point:<6} {n0:>6} {n:>8} {g[0]:>9} {g[1]:>9} {g[2]:>9} {events:>7} {sz:>9.2f} {sx:>7.2f} {sy:>7.2f} "
+            f"{0.5 * (sx + sy) / sz:>6.3f} {por:>7.3f} {ig:>7.3f} {lost:>8.3f}%")
+
+
+def write_table2(out):
+    rows = [("A", 10397, 12998, (10197, 2788, 13), 200, 31.5, 11.0, 11.2, 0.322, 0.08, 1.2),
+            ("B", 10397, 21400, (9600, 11000, 800), 846, 50.0, 21.5, 21.8, 0.270, 0.21, 4.9),
+            ("C", 10397, 21400, (9600, 11000, 800), 846, 31.5, 19.5, 19.8, 0.283, 0.21, 4.9)]
+    with open(os.path.join(out, "table2.txt"), "w") as f:
+        f.write(f"{'checkpoint':<24}{HEADER}\n")
+        for r in rows:
+            f.write(f"{'point_' + r[0] + '.h5':<24}{row(*r)}\n")
+    with open(os.path.join(out, "oedometer_stdout.txt"), "w") as f:
+        f.write("[oedometer] point A (31.5 MPa): target reached / equilibrium; 12 s\n")
+        f.write(f"{'':<8}{HEADER}   wall-clock\n")
+        for r in rows:
+            f.write(f"{'mid':<8}{row(*r)}   {12:.0f} s\n")
+
+
+def write_campaign(out):
+    for state, eta_deg, scale in (("eta0_IG1", 45.0, 1.0), ("eta0.3_IG1", 53.0, 0.8), ("eta0.75_IG1", 63.0, 0.6),
+                                  ("eta1_IG1", 68.0, 0.4)):
+        cols, _, _ = toy_envelope(ndir=12, loading_deg=eta_deg, scale=scale)
+        cols["dsigma_y"] = cols["dsigma_x"]
+        attrs = {"campaign": "synthetic.toml", "state": f"{state} (states/{state}.h5)", "study": "split14",
+                 "angle_convention": "rendulic (rendulic: alpha = atan(dz/dr), dr = sqrt(2) dx, paper eqs 9-10)",
+                 "strain_sign": "compression positive"}
+        write_table(os.path.join(out, "tables", f"{state}__split14.csv"), attrs, cols)
+
+
+def main(out):
+    write_envelope(out)
+    write_oedometer(out)
+    write_table2(out)
+    write_campaign(out)
+
+
+if __name__ == "__main__":
+    if len(sys.argv) != 2:
+        sys.exit(__doc__)
+    main(sys.argv[1])

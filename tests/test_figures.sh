@@ -1,0 +1,36 @@
+#!/usr/bin/env bash
+# paper_figures/ scripts on synthetic crushprobe outputs (paper_figures/synthetic.py writes files with the exact
+# names, comment headers and columns crushprobe writes): every plot script must produce a non-empty PNG and
+# table2.py its Markdown tables. Debian's /usr/bin/python3 (matplotlib, numpy, h5py). About 10 s.
+set -euo pipefail
+PY=/usr/bin/python3
+FIG="$(cd "$(dirname "$0")/../paper_figures" && pwd)"
+T="$(mktemp -d)"
+trap 'rm -rf "$T"' EXIT
+fail() { echo "FAIL: $*" >&2; exit 1; }
+png() {  # png FILE: exists, non-empty, PNG signature
+  [ -s "$1" ] || fail "$1 not written"
+  [ "$(head -c 8 "$1" | od -An -tx1 | tr -d ' \n')" = "89504e470d0a1a0a" ] || fail "$1 is not a PNG"
+  echo "ok: $(basename "$1") ($(stat -c %s "$1") bytes)"
+}
+export MPLBACKEND=Agg MPLCONFIGDIR="$T/mpl"
+
+"$PY" "$FIG/synthetic.py" "$T"
+"$PY" "$FIG/plot_envelope.py" "$T/env/envelope.csv" "$T/envelope.png"; png "$T/envelope.png"
+"$PY" "$FIG/plot_flow.py" "$T/env/envelope.csv" "$T/flow.png" --loading-deg 45; png "$T/flow.png"
+"$PY" "$FIG/plot_flow.py" "$T/tables/eta0.3_IG1__split14.csv" "$T/flow_campaign.png"; png "$T/flow_campaign.png"
+"$PY" "$FIG/plot_oedometer.py" "$T/small/oedometer_path.csv" "$T/mid/oedometer_path.csv" --points 31.5,50,31.5 \
+  --paper -o "$T/oedometer.png"; png "$T/oedometer.png"
+"$PY" "$FIG/plot_oedometer.py" "$T/mid/oedometer_path.csv" --void-ratio -o "$T/oedometer_e.png"; png "$T/oedometer_e.png"
+"$PY" "$FIG/plot_campaign.py" "$T/tables" "$T/campaign.png" --cols 2 --same-scale; png "$T/campaign.png"
+
+"$PY" "$FIG/table2.py" paper > "$T/paper.md"
+grep -q '^| mid | B | 10397 | 21785 | 9583 | 11334 | 868 | 876 | 50.0 | 22.0 | 22.0 | 0.440 | 0.268 |$' "$T/paper.md" \
+  || fail "table2.py paper: row mid B wrong"
+"$PY" "$FIG/table2.py" compare "$T/table2.txt" > "$T/cmp.md"
+[ "$(grep -c '^| point_' "$T/cmp.md")" = 39 ] || fail "table2.py compare: expected 3 rows x 13 quantities"
+grep -q '^| point_B.h5 B | mid, B | N | 21785 | 21400 | -1.8% |$' "$T/cmp.md" || fail "table2.py compare: N of B"
+"$PY" "$FIG/table2.py" compare "$T/oedometer_stdout.txt" --sample large > "$T/cmp2.md"
+grep -q '^| mid A | large, A | porosity n | 0.324 | 0.322 | -0.6% |$' "$T/cmp2.md" || fail "table2.py compare: job stdout"
+echo "ok: table2.py"
+echo "all figure scripts ok"
