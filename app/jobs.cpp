@@ -2,6 +2,7 @@
 
 #include <fmt/core.h>
 
+#include <algorithm>
 #include <chrono>
 #include <filesystem>
 #include <set>
@@ -49,10 +50,18 @@ void Progress::report(const Simulation& sim, const State& s, double target) {
 
 Simulation prepare_specimen(const JobConfig& c, HistoryWriter* hist) {
   Simulation sim;
+  auto mass_floor = [&]() {
+    if (!c.crushing || !c.fragment_mass_scaling || sim.prm.mass_floor_radius > 0) return;
+    // Fragments keep the Rayleigh time of the smallest original grain (selective mass scaling).
+    sim.prm.mass_floor_radius = *std::min_element(sim.p.r.begin(), sim.p.r.end());
+    fmt::print(stderr, "[crushing] fragment mass scaling below r = {:.4e} m (time step kept at {:.3e} s)\n",
+               sim.prm.mass_floor_radius, sim.dt);
+  };
   if (!c.checkpoint.empty()) {
     read_checkpoint(sim, c.checkpoint);
     sim.prm.threads = c.threads;
     sim.init();
+    mass_floor();
     return sim;
   }
   sim.materials[0] = c.material;
@@ -70,7 +79,7 @@ Simulation prepare_specimen(const JobConfig& c, HistoryWriter* hist) {
   Stage comp = isotropic_stage(P, c.confinement.friction, c.confinement.max_steps);
   comp.name = "compaction";
   comp.max_rate = c.confinement.max_rate;
-  comp.ufr_tol = c.confinement.hold_ufr;
+  comp.ufr_tol = c.confinement.compaction_ufr;
   comp.check_interval = c.progress_interval;
   pg.begin(comp.name, comp.max_steps);
   StageResult r1 = sim.run_stage(comp, cb);
@@ -82,6 +91,7 @@ Simulation prepare_specimen(const JobConfig& c, HistoryWriter* hist) {
   pg.begin(hold.name, hold.max_steps);
   StageResult r2 = sim.run_stage(hold, cb);
   fmt::print(stderr, "[hold] {} after {} steps\n", r2.reason, r2.steps);
+  mass_floor();
   return sim;
 }
 
@@ -228,6 +238,7 @@ int run_job(const JobConfig& c) {
   });
   ResultsTable t = env.table();
   t.attrs["density_scale"] = fmt::format("{}", sim.prm.density_scale);
+  t.attrs["mass_floor_radius"] = fmt::format("{}", sim.prm.mass_floor_radius);
   t.attrs["damping"] = fmt::format("{}", sim.prm.damping);
   t.attrs["crushing"] = c.crushing ? fmt::format("sigma_lim0={} m={} var={} split={}", c.crush.sigma_lim0, c.crush.m, c.crush.var, c.crush.split) : "off";
   t.write(c.output + "/envelope");

@@ -47,6 +47,7 @@ pressure = 1.0e6
 friction = 0.0                # frictionless compaction: a dense specimen
 max_steps = 400000
 max_rate = 200.0
+compaction_ufr = 2e-2
 hold_ufr = 5e-3
 
 [envelope]
@@ -228,6 +229,7 @@ JobConfig parse_config(const std::string& text, const std::string& source) {
   k.friction = r.nonneg("confinement.friction", k.friction);
   k.max_steps = (uint64_t)r.integer("confinement.max_steps", (int64_t)k.max_steps, 1);
   k.max_rate = r.positive("confinement.max_rate", k.max_rate);
+  k.compaction_ufr = r.positive("confinement.compaction_ufr", k.compaction_ufr);
   k.hold_ufr = r.positive("confinement.hold_ufr", k.hold_ufr);
 
   if (root.contains("crushing")) {
@@ -246,6 +248,7 @@ JobConfig parse_config(const std::string& text, const std::string& source) {
     q.min_diameter = r.nonneg("crushing.min_diameter", q.min_diameter);
     q.check_interval = (uint64_t)r.integer("crushing.check_interval", (int64_t)q.check_interval, 1);
     q.walls_crush = r.flag("crushing.walls_crush", q.walls_crush);
+    c.fragment_mass_scaling = r.flag("crushing.fragment_mass_scaling", c.fragment_mass_scaling);
     c.grading.fractal_D = r.positive("crushing.fractal_D", c.grading.fractal_D);
     if (c.grading.fractal_D >= 3) r.fail("crushing.fractal_D", "must be < 3");
     c.grading.d_max = r.num("crushing.grading_d_max", c.grading.d_max);

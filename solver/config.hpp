@@ -16,6 +16,7 @@ struct ConfinementConfig {
   double friction = 0.0;          // grain friction during compaction (0 gives dense packings, mu gives loose)
   uint64_t max_steps = 400000;
   double max_rate = 200;          // servo speed cap during compaction [1/s]
+  double compaction_ufr = 2e-2;   // frictionless compaction ends here (its final creep is slow and irrelevant)
   double hold_ufr = 5e-3;         // unbalanced-force ratio to finish the hold at the true friction
 };
 
@@ -42,6 +43,7 @@ struct JobConfig {
   SolverParams solver;
   ConfinementConfig confinement;
   bool crushing = false;          // [crushing] enabled
+  bool fragment_mass_scaling = true;  // [crushing] fragment_mass_scaling: see SolverParams::mass_floor_radius
   CrushParams crush;
   GradingParams grading;
   bool oedometer = false;         // an [oedometer] section is present: the path precedes the probes

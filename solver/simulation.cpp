@@ -56,13 +56,20 @@ HertzMindlin::Params Simulation::wall_params(int mat) const {
   return {1.0 / inv_e, 1.0 / inv_g, mu};
 }
 
+double Simulation::grain_mass(size_t k) const {
+  const double r = p.r[k], f = r < prm.mass_floor_radius ? (prm.mass_floor_radius / r) * (prm.mass_floor_radius / r) : 1.0;
+  return materials[p.mat[k]].density * prm.density_scale * f * 4.0 / 3.0 * kPi * r * r * r;
+}
+
 double Simulation::rayleigh_time() const {
   // Rayleigh time dt_R = pi r sqrt(rho/G) / (0.1631 nu + 0.8766) of the smallest grain
   // (model-parameters.md §6), with the density scaling factor applied to rho.
   double best = std::numeric_limits<double>::infinity();
   for (size_t k = 0; k < p.size(); ++k) {
     const Material& m = materials[p.mat[k]];
-    const double t = kPi * p.r[k] * std::sqrt(m.density * prm.density_scale / m.G) / (0.1631 * m.nu + 0.8766);
+    // With selective mass scaling, rho r^2 of a small grain equals that of the floor radius.
+    const double r = std::max(p.r[k], prm.mass_floor_radius);
+    const double t = kPi * r * std::sqrt(m.density * prm.density_scale / m.G) / (0.1631 * m.nu + 0.8766);
     best = std::min(best, t);
   }
   return best;
@@ -87,7 +94,7 @@ void Simulation::init() {
   inertia_.resize(p.size());
   double rmin = std::numeric_limits<double>::infinity();
   for (size_t k = 0; k < p.size(); ++k) {
-    const double m = materials[p.mat[k]].density * prm.density_scale * 4.0 / 3.0 * kPi * p.r[k] * p.r[k] * p.r[k];
+    const double m = grain_mass(k);
     mass_[k] = m;
     inertia_[k] = 0.4 * m * p.r[k] * p.r[k];
     rmin = std::min(rmin, p.r[k]);
@@ -138,7 +145,7 @@ void Simulation::build_neighbours() {
     mass_.resize(n);
     inertia_.resize(n);
     for (size_t k = 0; k < n; ++k) {
-      const double m = materials[p.mat[k]].density * prm.density_scale * 4.0 / 3.0 * kPi * p.r[k] * p.r[k] * p.r[k];
+      const double m = grain_mass(k);
       mass_[k] = m;
       inertia_[k] = 0.4 * m * p.r[k] * p.r[k];
     }

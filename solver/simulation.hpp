@@ -32,6 +32,10 @@ struct SolverParams {
   double gravity = 0.0;          // weightless grains by default (paper §4.1); g along -z [m/s2]
   ModelMode mode = ModelMode::Reference;
   double elastic_mu = 1e20;      // friction used by the elastic model: sliding cannot occur
+  // Selective mass scaling of fragments: grains smaller than mass_floor_radius get their density scaled by
+  // (mass_floor_radius / r)^2, so their Rayleigh time equals that of a grain of that radius and crushing does
+  // not shrink the time step (quasi-static runs only; written into outputs). 0 = off.
+  double mass_floor_radius = 0;
 };
 
 // Control of one axis (both walls move symmetrically). Compression positive.
@@ -121,6 +125,7 @@ class Simulation {
   // Recompute the time step (Rayleigh estimate of the smallest grain); call when the smallest grain changes.
   void update_time_step();
   double rayleigh_time() const;
+  double grain_mass(size_t k) const;  // density scaling and selective mass scaling included
 
   void step();
   // Evaluate forces on the current state without integrating (frozen-state comparisons).

@@ -127,6 +127,7 @@ void write_all(hid_t f, const Simulation& sim, const std::map<std::string, std::
     io::set_attr(g, "gravity", s.gravity);
     io::set_attr(g, "mode", to_string(s.mode));
     io::set_attr(g, "elastic_mu", s.elastic_mu);
+    io::set_attr(g, "mass_floor_radius", s.mass_floor_radius);
   }
   {
     H5 g = io::group_create(f, "state");
@@ -261,6 +262,7 @@ void read_all(hid_t f, Simulation& sim) {
     s.gravity = io::get_attr<double>(g, "gravity");
     s.mode = model_mode_from_string(io::get_attr_string(g, "mode"));
     s.elastic_mu = io::get_attr<double>(g, "elastic_mu");
+    s.mass_floor_radius = io::get_attr<double>(g, "mass_floor_radius");
   }
   {
     H5 g = io::group_open(f, "state");
