@@ -57,3 +57,8 @@ crushprobe_test(test_paths integration)
 # paper_figures/ scripts on synthetic outputs with crushprobe's column names (Debian /usr/bin/python3).
 add_test(NAME paper_figures COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_figures.sh)
 set_tests_properties(paper_figures PROPERTIES LABELS unit)
+# Walled compression vs LAMMPS (lammps_refs/walled_compression): the stored-reference test and the tool that
+# regenerate.sh uses to write the specimen and run the crushprobe side by hand.
+crushprobe_test(test_lammps_walled lammps)
+add_executable(crushprobe_walled_prepare ${CMAKE_SOURCE_DIR}/lammps_refs/walled_compression/prepare.cpp)
+target_link_libraries(crushprobe_walled_prepare PRIVATE crushprobe_core)

@@ -1,7 +1,7 @@
 // crushprobe_verify: runs every verification case and writes verification/REPORT.md (or the path given as
 // the first argument). Cases: closed forms of the contact law (Hertz, Mindlin, Coulomb), the Hertz impact,
 // the stored LAMMPS two-body references (lammps_refs/), and, when built with liblammps, the in-process
-// frozen-state comparison. Exit status 1 if any row is outside its tolerance. Takes a few seconds.
+// frozen-state comparison; the stored walled compression (~25 s). Exit status 1 if any row is outside its tolerance.
 #include <cmath>
 #include <cstdio>
 #include <ctime>
@@ -11,6 +11,7 @@
 
 #include "solver/contact/hertz_mindlin.hpp"
 #include "verification/two_sphere.hpp"
+#include "verification/walled.hpp"
 #ifdef CRUSHPROBE_WITH_LAMMPS
 #include "verification/frozen.hpp"
 #endif
@@ -107,6 +108,36 @@ void lammps_two_body() {
   }
 }
 
+// Walled oedometric compression vs stored LAMMPS runs (tests/test_lammps_walled.cpp has the reasons): ~25 s.
+void lammps_walled() {
+  const std::string c = "lammps_walled_compression";
+  const cpw::Ref ref = cpw::read_ref();
+  const cp::Simulation s = cpw::prepare();
+  std::vector<std::vector<cpw::Row>> cpr;
+  for (int seed = 1; seed <= cpw::kSeeds; ++seed) cpr.push_back(cpw::compress(s, seed));
+  const cpw::Row &l0 = ref.seeds.at(1).at(0), &c0 = cpr[0][0];
+  add(c, "sigma_z, step 0 [Pa]", l0.sz, c0.sz, 1e-11, "same state, one force evaluation: round-off");
+  double kin = 0;
+  for (const auto& [seed, rows] : ref.seeds)
+    for (size_t k = 0; k < rows.size(); ++k)
+      kin = std::max({kin, std::abs(cpr[seed - 1][k].strain - rows[k].strain),
+                      std::abs(cpr[seed - 1][k].porosity - rows[k].porosity)});
+  add_err(c, "max |strain, porosity gap|", kin, 2e-8, "same wall motion: (1 - rate dt)^n vs exp(-rate t)");
+  const size_t last = cpr[0].size() - 1;
+  for (int q = 0; q < 4; ++q) {
+    double worst = 0;
+    for (size_t lv = 1; lv <= last; ++lv) {
+      const cpw::Check k = cpw::check(cpr, ref, lv, q);
+      worst = std::max(worst, k.diff / k.allowed);
+    }
+    const cpw::Check k = cpw::check(cpr, ref, last, q);
+    add(c, std::string("seed mean ") + cpw::field_name(q) + " at 1 % strain", k.lmp.mean, k.cp.mean,
+        k.allowed / std::abs(k.lmp.mean), "8 seeds each: 4 x scatter of the means + 5e-4 model gap (+2 contacts for Z)");
+    add_err(c, std::string("max over strain levels of diff / allowed, ") + cpw::field_name(q), worst, 1.0,
+            "same criterion at 0.1 ... 1 % strain");
+  }
+}
+
 #ifdef CRUSHPROBE_WITH_LAMMPS
 void lammps_frozen() {
   const cp::Simulation s = cpv::make_packing();
@@ -131,6 +162,7 @@ int main(int argc, char** argv) {
   analytic();
   hertz_impact();
   lammps_two_body();
+  lammps_walled();
 #ifdef CRUSHPROBE_WITH_LAMMPS
   lammps_frozen();
 #endif
