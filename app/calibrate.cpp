@@ -29,8 +29,15 @@ struct CalibCtx {
 };
 
 Table2Row oedometer_to_A(CalibCtx& k, double sigma) {
-  auto it = k.evaluated.find(sigma);
-  if (it != k.evaluated.end()) return it->second;
+  int trial = 0;
+#pragma omp critical(calib)
+  {
+    trial = k.evals++;
+  }
+  {
+    auto it = k.evaluated.find(sigma);
+    if (it != k.evaluated.end()) return it->second;
+  }
   Simulation s = *k.base;
   JobConfig c = k.cfg;
   c.crush.sigma_lim0 = sigma;
@@ -39,15 +46,17 @@ Table2Row oedometer_to_A(CalibCtx& k, double sigma) {
   CrushModel crush(c.crush);
   s.hook = &crush;
   const auto t0 = std::chrono::steady_clock::now();
-  const std::string dir = c.output + fmt::format("/trial_{:02d}", k.evals);
+  const std::string dir = c.output + fmt::format("/trial_{:02d}", trial);
   std::filesystem::create_directories(dir);
   const auto pts = run_oedometer(s, &crush, c, dir, nullptr);
   const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  ++k.evals;
-  fmt::print("calibrate: trial {} sigma_lim0 = {:.4e} Pa -> events {}, n = {:.4f}, sx/sz = {:.3f}  ({:.0f} s)\n", k.evals,
-             sigma, pts[0].row.events, pts[0].row.porosity, 0.5 * (pts[0].row.sx + pts[0].row.sy) / pts[0].row.sz, el);
-  std::fflush(stdout);
-  k.evaluated[sigma] = pts[0].row;
+#pragma omp critical(calib)
+  {
+    fmt::print("calibrate: trial {} sigma_lim0 = {:.4e} Pa -> events {}, n = {:.4f}, sx/sz = {:.3f}  ({:.0f} s)\n", trial,
+               sigma, pts[0].row.events, pts[0].row.porosity, 0.5 * (pts[0].row.sx + pts[0].row.sy) / pts[0].row.sz, el);
+    std::fflush(stdout);
+    k.evaluated[sigma] = pts[0].row;
+  }
   return pts[0].row;
 }
 
@@ -66,8 +75,19 @@ int run_calibrate(const JobConfig& c0, double target_events, double lo, double h
   Simulation base = prepare_specimen(c0, nullptr);
   write_checkpoint(base, c0.output + "/confined.h5", {{"config", c0.raw}});
   CalibCtx k{&base, c0, target_events, {}, 0};
+  k.cfg.progress_interval = std::max<uint64_t>(k.cfg.progress_interval, 4000);
   gsl_set_error_handler_off();
-  double flo = f_root(std::log(lo), &k), fhi = f_root(std::log(hi), &k);
+  // The two bracket ends run concurrently (one thread each); Brent's steps then use all threads.
+  double flo = 0, fhi = 0;
+  base.set_threads(1);
+#pragma omp parallel sections num_threads(2)
+  {
+#pragma omp section
+    flo = f_root(std::log(lo), &k);
+#pragma omp section
+    fhi = f_root(std::log(hi), &k);
+  }
+  base.set_threads(c0.threads);
   if (flo * fhi > 0) {
     fmt::print("calibrate: the bracket [{:.3e}, {:.3e}] does not contain the target ({} events): f = {:.3f}, {:.3f}\n", lo, hi,
                target_events, flo, fhi);

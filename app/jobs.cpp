@@ -30,21 +30,26 @@ void Progress::begin(const std::string& name, uint64_t max) {
   max_steps = max;
   t_start = now_s();
   last_print = -1;
+  steps0 = UINT64_MAX;
 }
 
 void Progress::report(const Simulation& sim, const State& s, double target) {
   const double t = now_s();
   if (last_print >= 0 && t - last_print < 1.0) return;
   last_print = t;
+  if (steps0 == UINT64_MAX) steps0 = s.step;
   double err = 0;
   for (int a = 0; a < 3; ++a) err = std::max(err, target > 0 ? std::abs(s.stress[a] - target) / target : 0.0);
-  const double rate = (t - t_start) > 0 ? 1.0 : 0.0;
-  (void)rate;
+  // ETA: from the stress still to go while loading towards the target, else an upper bound from the step limit.
+  const double el = t - t_start, sps = (s.step - steps0) / std::max(el, 1e-9);
+  const double f = target > 0 ? std::clamp(s.mean_stress() / target, 0.0, 1.0) : 0.0;
+  std::string eta = (f > 0.05 && f < 0.99) ? fmt::format("ETA ~{:.0f}s", el * (1 - f) / f)
+                                          : fmt::format("ETA <={:.0f}s", sps > 0 ? (max_steps - (s.step - steps0)) / sps : 0.0);
   fmt::print(stderr,
-             "[{}] step {:>8}  t={:.3e}s  s=({:.3f},{:.3f},{:.3f}) MPa  err={:5.2f}%  ufr={:.1e}  n={:.4f}  Z={:.2f}  "
-             "elapsed {:.0f}s (limit {} steps)\n",
+             "[{}] step {:>8}  t={:.3e}s  s=({:.3f},{:.3f},{:.3f}) MPa  err={:5.2f}%  ufr={:.1e}  n={:.4f}  Z={:.2f}  N={}  "
+             "elapsed {:.0f}s {}\n",
              stage, s.step, s.time, s.stress[0] * 1e-6, s.stress[1] * 1e-6, s.stress[2] * 1e-6, 100 * err, s.ufr,
-             s.porosity, s.coordination, t - t_start, max_steps);
+             s.porosity, s.coordination, s.particles, el, eta);
   (void)sim;
 }
 

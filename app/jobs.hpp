@@ -1,5 +1,6 @@
 // The jobs the crushprobe program runs (one per [job].kind), shared by the CLI subcommands.
 #pragma once
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -12,6 +13,7 @@ struct Progress {
   std::string stage;
   uint64_t max_steps = 0;
   double t_start = 0, last_print = -1;
+  uint64_t steps0 = UINT64_MAX;
   void begin(const std::string& name, uint64_t max_steps);
   void report(const Simulation& sim, const State& s, double target_stress);
 };
@@ -21,6 +23,7 @@ Simulation prepare_specimen(const JobConfig& c, class HistoryWriter* hist);
 
 int run_job(const JobConfig& c);
 int run_calibrate(const JobConfig& c, double target_events, double lo, double hi, int max_iter);
+int run_campaign_command(const std::string& file, int threads, long max_tasks, bool gather);
 int run_table2(const std::vector<std::string>& checkpoints);
 int run_bench(const std::string& preset, double pressure, uint64_t steps, const std::string& threads,
               const std::string& checkpoint);

@@ -45,6 +45,16 @@ int main(int argc, char** argv) {
   calib->add_option("--hi", hi, "upper bracket of sigma_lim0 [Pa]");
   calib->add_option("--max-iter", iters, "Brent iterations");
 
+  std::string campfile;
+  int camp_threads = 0;
+  long max_tasks = -1;
+  bool no_gather = false;
+  auto* camp = app.add_subcommand("campaign", "run a probe campaign (resumable; threads, and MPI ranks under mpirun)");
+  camp->add_option("file", campfile, "campaign file (see probes/campaigns/)")->required();
+  camp->add_option("--threads", camp_threads, "OpenMP threads per rank (0: the campaign file's; each probe single-threaded)");
+  camp->add_option("--max-tasks", max_tasks, "stop after computing this many tasks on this rank; rerun to resume");
+  camp->add_flag("--no-gather", no_gather, "do not build the tables at the end");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -56,6 +66,7 @@ int main(int argc, char** argv) {
       std::cout << cp::default_config_text();
       return 0;
     }
+    if (camp->parsed()) return cp::run_campaign_command(campfile, camp_threads, max_tasks, !no_gather);
     if (calib->parsed()) return cp::run_calibrate(cp::load_config(cfile), target, lo, hi, iters);
     if (table2->parsed()) return cp::run_table2(t2files);
     if (bench->parsed()) return cp::run_bench(preset, pressure, steps, thr, ckpt);

@@ -116,7 +116,8 @@ std::vector<Simulation::PairHistory> Simulation::export_pair_histories() const {
   std::vector<PairHistory> h;
   for (size_t k = 0; k < pi_.size(); ++k) {
     if (pshear_[k].squaredNorm() == 0.0) continue;
-    const uint64_t a = p.id[pi_[k]], b = p.id[pj_[k]];
+    // Ids as they were when the list was built: valid even after grains were added or removed since.
+    const uint64_t a = build_ids_[pi_[k]], b = build_ids_[pj_[k]];
     h.push_back({a, b, pshear_[k]});  // owner has the lower id by construction
   }
   std::sort(h.begin(), h.end(), [](const PairHistory& u, const PairHistory& v) {

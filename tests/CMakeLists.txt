@@ -43,15 +43,9 @@ crushprobe_test(test_io unit)
 crushprobe_test(test_crushing_unit unit)
 crushprobe_test(test_crushing integration)
 crushprobe_test(test_probe_methods integration)
-# Campaign runner (probes/tools/crushprobe_campaign.cpp), MPI when available; its tests.
-add_executable(crushprobe_campaign ${CMAKE_SOURCE_DIR}/probes/tools/crushprobe_campaign.cpp)
-target_link_libraries(crushprobe_campaign PRIVATE crushprobe_core)
-if(CRUSHPROBE_MPI AND MPI_CXX_FOUND)
-  target_link_libraries(crushprobe_campaign PRIVATE MPI::MPI_CXX)
-  target_compile_definitions(crushprobe_campaign PRIVATE CRUSHPROBE_HAVE_MPI=1)
-endif()
+# Campaign runner: `crushprobe campaign` (app/campaign_cmd.cpp), MPI when available; its tests.
 crushprobe_test(test_campaign integration)
-add_test(NAME campaign_mpi COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/campaign_mpi.sh $<TARGET_FILE:crushprobe_campaign>)
+add_test(NAME campaign_mpi COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/campaign_mpi.sh $<TARGET_FILE:crushprobe>)
 set_tests_properties(campaign_mpi PROPERTIES LABELS integration SKIP_RETURN_CODE 77 TIMEOUT 300)
 crushprobe_test(test_paths integration)
 # paper_figures/ scripts on synthetic outputs with crushprobe's column names (Debian /usr/bin/python3).

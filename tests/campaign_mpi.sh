@@ -32,8 +32,8 @@ models = ["reference", "noncrushable", "elastic"]
 damping = [0.6, 0.7]
 TOML
 done
-"$bin" "$dir/threads/c.toml" --threads 2 > "$dir/threads.log" 2>&1 || { cat "$dir/threads.log"; exit 1; }
-mpirun -np 2 --oversubscribe "$bin" "$dir/mpi/c.toml" --threads 1 > "$dir/mpi.log" 2>&1 || { cat "$dir/mpi.log"; exit 1; }
+"$bin" campaign "$dir/threads/c.toml" --threads 2 > "$dir/threads.log" 2>&1 || { cat "$dir/threads.log"; exit 1; }
+mpirun -np 2 --oversubscribe "$bin" campaign "$dir/mpi/c.toml" --threads 1 > "$dir/mpi.log" 2>&1 || { cat "$dir/mpi.log"; exit 1; }
 n=0
 for f in "$dir"/threads/out/results/*.csv "$dir"/threads/out/tables/*.csv; do
   g=${f/\/threads\//\/mpi\/}
