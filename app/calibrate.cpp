@@ -32,12 +32,9 @@ Table2Row oedometer_to_A(CalibCtx& k, double sigma) {
   int trial = 0;
 #pragma omp critical(calib)
   {
-    trial = k.evals++;
+    trial = k.evaluated.count(sigma) ? -1 : k.evals++;
   }
-  {
-    auto it = k.evaluated.find(sigma);
-    if (it != k.evaluated.end()) return it->second;
-  }
+  if (trial < 0) return k.evaluated.at(sigma);  // GSL re-evaluates the bracket ends
   Simulation s = *k.base;
   JobConfig c = k.cfg;
   c.crush.sigma_lim0 = sigma;

@@ -128,12 +128,14 @@ static EnvelopeSpec envelope_spec(const JobConfig& c) {
     if (!n) return d;
     if (auto v = n.value<double>()) return *v;
     fail(k, "expected a number");
+    return d;  // not reached: fail throws
   };
   auto str = [&](const std::string& k, const std::string& d) {
     auto n = root.at_path(k);
     if (!n) return d;
     if (auto v = n.value<std::string>()) return *v;
     fail(k, "expected a string");
+    return d;  // not reached: fail throws
   };
   static const std::set<std::string> known = {"envelope.directions", "envelope.first_deg", "probe.magnitude",
       "probe.magnitude_of", "probe.convention", "probe.ramp_steps", "probe.max_hold_steps", "probe.stress_tol",
@@ -253,9 +255,12 @@ int run_job(const JobConfig& c) {
   fmt::print("initial state: {} grains, s = ({:.3f}, {:.3f}, {:.3f}) MPa, porosity {:.4f}\n", s.particles,
              s.stress[0] * 1e-6, s.stress[1] * 1e-6, s.stress[2] * 1e-6, s.porosity);
   const char* names[4] = {"total", "elastic", "plastic-uncrushable", "plastic-crushing"};
-  for (int k = 0; k < 4; ++k)
-    fmt::print("{:>20}: flow direction {:7.1f} deg (scatter {:5.1f}, {} probes), cosine fit A={:.3e} a0={:.1f} deg\n",
-               names[k], sm.cols[7][k], sm.cols[8][k], (int)sm.cols[9][k], sm.cols[1][k], sm.cols[3][k]);
+  for (int k = 0; k < 4; ++k) {
+    fmt::print("{:>20}: |de| truncated-cosine fit A = {:.3e} +- {:.1e}, peak at alpha = {:.1f} +- {:.1f} deg", names[k],
+               sm.cols[1][k], sm.cols[2][k], sm.cols[3][k], sm.cols[4][k]);
+    if (k >= 2) fmt::print("; flow direction {:.1f} deg (scatter {:.1f}, {} probes)", sm.cols[7][k], sm.cols[8][k], (int)sm.cols[9][k]);
+    fmt::print("\n");
+  }
   uint64_t ev = 0, flagged = 0;
   for (const auto& p : env.probes) {
     ev += p.ref.crush_events;

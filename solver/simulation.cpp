@@ -315,13 +315,15 @@ void Simulation::pair_forces() {
       const double rs = ri + p.r[j];
       const double d2 = d.squaredNorm();
       if (d2 >= rs * rs) {
-        pover_[k] = 0;
-        pkn_[k] = 0;
-        pslide_[k] = 0;
-        pshear_[k].setZero();
-        pf_[k].setZero();
-        pti_[k].setZero();
-        ptj_[k].setZero();
+        if (pover_[k] > 0 || pshear_[k].squaredNorm() > 0) {  // separated since the last step: clear once
+          pover_[k] = 0;
+          pkn_[k] = 0;
+          pslide_[k] = 0;
+          pshear_[k].setZero();
+          pf_[k].setZero();
+          pti_[k].setZero();
+          ptj_[k].setZero();
+        }
         continue;
       }
       const double dist = std::sqrt(d2);
@@ -407,6 +409,7 @@ void Simulation::compute_forces() {
     Vec3 F = Vec3::Zero(), T = Vec3::Zero();
     for (uint32_t e = gstart_[k]; e < gstart_[k + 1]; ++e) {
       const uint32_t ent = gent_[e], pk = ent >> 1;
+      if (pover_[pk] <= 0) continue;  // not in contact: its slots are zero (adding +0 would change nothing)
       if (ent & 1u) {
         F -= pf_[pk];
         T += ptj_[pk];

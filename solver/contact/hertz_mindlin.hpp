@@ -39,7 +39,8 @@ struct HertzMindlin {
     return {G / (1.0 - nu), G / (2.0 * (2.0 - nu)), std::min(mu1, mu2)};
   }
 
-  static Result evaluate(const Geometry& g, const Vec3& shear_old, const Params& p, double dt) {
+  // Inlined into the pair loop: the call overhead was a third of the force time (perf).
+  [[gnu::always_inline]] static Result evaluate(const Geometry& g, const Vec3& shear_old, const Params& p, double dt) {
     Result r;
     const double a = std::sqrt(g.Rstar * g.overlap);      // Hertz contact radius
     const double kn = (4.0 / 3.0) * p.Estar * a;           // secant k_N (eq 3)
