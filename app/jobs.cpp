@@ -251,6 +251,22 @@ int run_job(const JobConfig& c) {
   t.write(c.output + "/envelope");
   const ResultsTable sm = env.summary();
   sm.write(c.output + "/envelope_summary");
+  {  // stress histories of every probe (paper Fig. 13): model 0 reference, 1 non-crushable, 2 elastic
+    std::vector<double> col[6];
+    for (const auto& p : env.probes) {
+      const ProbeResult* r[3] = {&p.ref, &p.ep, &p.el};
+      for (int m = 0; m < 3; ++m)
+        for (const auto& h : r[m]->history) {
+          col[0].push_back(r[m]->alpha_deg), col[1].push_back(m);
+          for (int q = 0; q < 4; ++q) col[2 + q].push_back(h[q]);
+        }
+    }
+    ResultsTable ht;
+    const char* hn[6] = {"alpha_sigma_deg", "model", "time", "sx", "sy", "sz"};
+    for (int q = 0; q < 6; ++q) ht.add(hn[q], col[q]);
+    ht.attrs["model"] = "0 reference, 1 non-crushable, 2 elastic";
+    ht.write(c.output + "/probe_histories");
+  }
   const State s = sim.measure();
   fmt::print("initial state: {} grains, s = ({:.3f}, {:.3f}, {:.3f}) MPa, porosity {:.4f}\n", s.particles,
              s.stress[0] * 1e-6, s.stress[1] * 1e-6, s.stress[2] * 1e-6, s.porosity);

@@ -9,9 +9,11 @@
 namespace cp {
 
 const std::string& default_config_text() {
-  static const std::string text = R"(# crushprobe default job: the small specimen (paper §4.1: 4389 grains, ~3.5 mm cube) confined
-# isotropically, then a response envelope: 16 stress-probe directions x 3 models (reference, non-crushable,
-# elastic; paper §3.2), magnitude 1 % of p. Writes the envelope table (CSV + HDF5) and its plot.
+  static const std::string text = R"(# crushprobe default job: the paper's point A (§4.2) on the small specimen. The small specimen (paper
+# §4.1: 4389 grains, ~2.85 mm cube) is confined isotropically to 1 MPa, loaded oedometrically with crushing
+# to sigma_z = 31.5 MPa (point A), and probed: 16 stress directions x 3 models (reference, non-crushable,
+# elastic; paper §3.2), |ds| = 1 % of p. Writes the envelope table (CSV + HDF5), its fits and its plot.
+# A few minutes on 2 cores.
 [job]
 kind = "envelope"
 output = "out/default"
@@ -49,6 +51,23 @@ max_steps = 400000
 max_rate = 200.0
 compaction_ufr = 2e-2
 hold_ufr = 5e-3
+
+# sigma_lim0: Table 1 of the paper is unknown; calibrated with `crushprobe calibrate` (GSL Brent, 4 oedometric
+# runs of the mid specimen, rate 80/s, seed 12345) to Table 2's 218 crushing events at A: 1.2362e9 Pa gives 228
+# (1.1e9: 312, 1.2755e9: 198, 2.0e9: 73), porosity 0.318 (paper 0.319), sx/sz 0.414 (paper 0.356). 2026-12-13.
+[crushing]                    # paper §2.1-2.3
+sigma_lim0 = 1.2362e9
+d0 = 2.0e-3
+m = 10.0
+var = 0.35
+split = "14"
+orientation = "random"
+fragment_mass_scaling = true  # fragments keep the time step of the smallest original grain
+
+[oedometer]                   # paper Fig. 5b: lateral walls fixed, sigma_z servo-loaded
+points = [31.5e6]             # A (the full path: [31.5e6, 50e6, 31.5e6] = A, B, C)
+rate = 80.0                   # axial strain rate [1/s]: inertial number ~1e-4 at 10 MPa
+probe_at = "A"
 
 [envelope]
 directions = 16

@@ -21,6 +21,8 @@ TEST(Config, EmbeddedDefaultParses) {
   EXPECT_EQ(c.kind, "envelope");
   EXPECT_EQ(c.specimen.n_grains, 4389u);
   EXPECT_DOUBLE_EQ(c.solver.damping, 0.6);
+  EXPECT_TRUE(c.crushing);  // the default job is point A of the oedometric path, with crushing
+  EXPECT_TRUE(c.oedometer);
 }
 
 TEST(Config, BadInputNamesFileAndKey) {
