@@ -33,7 +33,7 @@ void Progress::begin(const std::string& name, uint64_t max) {
   steps0 = UINT64_MAX;
 }
 
-void Progress::report(const Simulation& sim, const State& s, double target) {
+void Progress::report(const Simulation&, const State& s, double target) {
   const double t = now_s();
   if (last_print >= 0 && t - last_print < 1.0) return;
   last_print = t;
@@ -50,7 +50,6 @@ void Progress::report(const Simulation& sim, const State& s, double target) {
              "elapsed {:.0f}s {}\n",
              stage, s.step, s.time, s.stress[0] * 1e-6, s.stress[1] * 1e-6, s.stress[2] * 1e-6, 100 * err, s.ufr,
              s.porosity, s.coordination, s.particles, el, eta);
-  (void)sim;
 }
 
 Simulation prepare_specimen(const JobConfig& c, HistoryWriter* hist) {
