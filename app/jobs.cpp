@@ -154,11 +154,18 @@ static EnvelopeSpec envelope_spec(const JobConfig& c) {
     fail("probe.magnitude_of", "must be p, sigma1 or absolute");
   p.convention = str("probe.convention", p.convention);
   if (p.convention != "rendulic" && p.convention != "xz") fail("probe.convention", "must be rendulic or xz");
-  p.ramp_steps = (uint64_t)num("probe.ramp_steps", (double)p.ramp_steps);
-  p.max_hold_steps = (uint64_t)num("probe.max_hold_steps", (double)p.max_hold_steps);
-  p.stress_tol = num("probe.stress_tol", p.stress_tol);
-  p.ufr_tol = num("probe.ufr_tol", p.ufr_tol);
-  p.strain_rate_tol = num("probe.strain_rate_tol", p.strain_rate_tol);
+  // Step counts and tolerances must be positive: a negative count would wrap to a huge unsigned value and a
+  // zero tolerance would never be met.
+  auto positive = [&](const std::string& k, double d) {
+    const double v = num(k, d);
+    if (!(v > 0)) fail(k, "must be > 0");
+    return v;
+  };
+  p.ramp_steps = (uint64_t)positive("probe.ramp_steps", (double)p.ramp_steps);
+  p.max_hold_steps = (uint64_t)positive("probe.max_hold_steps", (double)p.max_hold_steps);
+  p.stress_tol = positive("probe.stress_tol", p.stress_tol);
+  p.ufr_tol = positive("probe.ufr_tol", p.ufr_tol);
+  p.strain_rate_tol = positive("probe.strain_rate_tol", p.strain_rate_tol);
   p.check_interval = (uint64_t)num("probe.check_interval", (double)p.check_interval);
   if (p.check_interval < 1) fail("probe.check_interval", "must be >= 1");
   return e;
@@ -166,7 +173,7 @@ static EnvelopeSpec envelope_spec(const JobConfig& c) {
 
 int run_job(const JobConfig& c) {
   namespace fs = std::filesystem;
-  const EnvelopeSpec es = c.kind == "envelope" ? envelope_spec(c) : EnvelopeSpec{};  // validate before writing
+  const EnvelopeSpec es = envelope_spec(c);  // [envelope]/[probe] are validated for every kind, before writing
   if (c.kind == "campaign") throw InputError(c.source + ": key 'job.kind': use crushprobe_campaign for campaigns");
   std::error_code ec;
   fs::create_directories(c.output, ec);

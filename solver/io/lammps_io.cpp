@@ -19,7 +19,12 @@ namespace cp {
 // %.17g everywhere: the shortest fixed format that round-trips every double exactly.
 namespace {
 
-double effective_density(const Simulation& sim, int mat) { return sim.materials[mat].density * sim.prm.density_scale; }
+// The density LAMMPS must integrate with: material density x density_scale, and for grains below
+// mass_floor_radius the selective fragment scaling (r_floor / r)^2 (SolverParams), so masses match exactly.
+double effective_density(const Simulation& sim, int mat, double r) {
+  const double f = r < sim.prm.mass_floor_radius ? (sim.prm.mass_floor_radius / r) * (sim.prm.mass_floor_radius / r) : 1.0;
+  return sim.materials[mat].density * sim.prm.density_scale * f;
+}
 
 std::vector<std::string> tokens(const std::string& line) {
   std::vector<std::string> t;
@@ -62,7 +67,7 @@ void write_lammps_data(const Simulation& sim, const std::string& path) {
   fmt::format_to(out, "\nAtoms # sphere\n\n");
   for (size_t k = 0; k < p.size(); ++k)
     fmt::format_to(out, "{} {} {:.17g} {:.17g} {:.17g} {:.17g} {:.17g}\n", p.id[k] + 1, p.mat[k] + 1, 2 * p.r[k],
-                   effective_density(sim, p.mat[k]), p.x[k][0], p.x[k][1], p.x[k][2]);
+                   effective_density(sim, p.mat[k], p.r[k]), p.x[k][0], p.x[k][1], p.x[k][2]);
   fmt::format_to(out, "\nVelocities\n\n");
   for (size_t k = 0; k < p.size(); ++k)
     fmt::format_to(out, "{} {:.17g} {:.17g} {:.17g} {:.17g} {:.17g} {:.17g}\n", p.id[k] + 1, p.v[k][0], p.v[k][1],
@@ -124,9 +129,9 @@ void read_lammps_data(Simulation& sim, const std::string& path) {
             ps.fail(fmt::format("atom type {} has no material (types 1..{})", type, sim.materials.size()));
           const double d = ps.real(c[2]), rho = ps.real(c[3]);
           if (!(d > 0)) ps.fail("diameter must be > 0");
-          const double want = effective_density(sim, (int)type - 1);
+          const double want = effective_density(sim, (int)type - 1, 0.5 * d);
           if (std::abs(rho - want) > 1e-12 * want)
-            ps.fail(fmt::format("density {:.17g} differs from material density x density_scale = {:.17g}", rho, want));
+            ps.fail(fmt::format("density {:.17g} differs from material density x density_scale (x fragment scaling) = {:.17g}", rho, want));
           const Vec3 x(ps.real(c[4]), ps.real(c[5]), ps.real(c[6]));
           for (int a = 0; a < 3; ++a)
             if (x[a] < box[2 * a] || x[a] > box[2 * a + 1]) ps.fail("atom outside the box");
