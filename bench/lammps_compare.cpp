@@ -44,10 +44,13 @@ int main(int argc, char** argv) {
     cp::Simulation t = s;
     t.set_threads(threads);
     t.step();  // neighbour build outside the timing, as LAMMPS setup
+    const uint64_t rb0 = t.rebuilds();
     const auto t0 = std::chrono::steady_clock::now();
     for (long k = 0; k < steps; ++k) t.step();
     const double sec = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     std::printf("crushprobe %d %.4g\n", threads, double(t.p.size()) * steps / sec);
+    std::fprintf(stderr, "crushprobe %d threads: %llu neighbour rebuilds in %ld steps\n", threads,
+                 (unsigned long long)(t.rebuilds() - rb0), steps);
   }
   return 0;
 }

@@ -136,10 +136,34 @@ void Simulation::import_pair_histories(const std::vector<PairHistory>& h) {
   need_rebuild_ = true;
 }
 
+namespace {
+// Contiguous block [lo, hi) of n items for thread t of nt: the same partition for any schedule.
+inline void block_of(size_t n, int t, int nt, size_t& lo, size_t& hi) {
+  lo = n * (size_t)t / (size_t)nt;
+  hi = n * (size_t)(t + 1) / (size_t)nt;
+}
+inline int thread_id() {
+#ifdef _OPENMP
+  return omp_get_thread_num();
+#else
+  return 0;
+#endif
+}
+inline int thread_count() {
+#ifdef _OPENMP
+  return omp_get_num_threads();
+#else
+  return 1;
+#endif
+}
+}  // namespace
+
 void Simulation::build_neighbours() {
   const size_t n = p.size();
-  // Histories to carry over: the current ones (keyed by ids) unless some were imported.
-  std::vector<PairHistory> hist = have_pending_ ? std::move(pending_) : export_pair_histories();
+  // Index-keyed transfer when nothing was reordered since the last build (the common case); else by ids.
+  const bool same_indexing = !have_pending_ && !topology_changed_ && build_ids_ == p.id;
+  std::vector<PairHistory> hist;
+  if (!same_indexing) hist = have_pending_ ? std::move(pending_) : export_pair_histories();
   have_pending_ = false;
   pending_.clear();
   if (mass_.size() != n || topology_changed_) {  // grains added or removed (crushing): recompute masses
@@ -176,49 +200,76 @@ void Simulation::build_neighbours() {
     std::vector<uint32_t> fill(cstart.begin(), cstart.end() - 1);
     for (size_t k = 0; k < n; ++k) cpart[fill[pc[k]]++] = (uint32_t)k;
   }
+  // Candidate search in parallel: thread t fills the partners of its block of owners; the blocks are then
+  // concatenated in order, so the list is the same for any thread count.
+  std::vector<uint32_t> old_start, old_j;
+  std::vector<Vec3> old_shear;
+  old_start.swap(pstart_);
+  old_j.swap(pj_);
+  old_shear.swap(pshear_);
   pstart_.assign(n + 1, 0);
-  pi_.clear();
-  pj_.clear();
-  std::vector<std::pair<uint64_t, uint32_t>> cand;
-  for (size_t i = 0; i < n; ++i) {
-    cand.clear();
-    const int cx = cidx(p.x[i], 0), cy = cidx(p.x[i], 1), cz = cidx(p.x[i], 2);
-    for (int dz = -1; dz <= 1; ++dz) {
-      const int z = cz + dz;
-      if (z < 0 || z >= nc[2]) continue;
-      for (int dy = -1; dy <= 1; ++dy) {
-        const int y = cy + dy;
-        if (y < 0 || y >= nc[1]) continue;
-        for (int dx = -1; dx <= 1; ++dx) {
-          const int x = cx + dx;
-          if (x < 0 || x >= nc[0]) continue;
-          const size_t c = (size_t)x + nc[0] * ((size_t)y + nc[1] * (size_t)z);
-          for (uint32_t e = cstart[c]; e < cstart[c + 1]; ++e) {
-            const uint32_t j = cpart[e];
-            if (p.id[j] <= p.id[i]) continue;
-            const double rc = p.r[i] + p.r[j] + skin_;
-            if ((p.x[i] - p.x[j]).squaredNorm() < rc * rc) cand.emplace_back(p.id[j], j);
+#ifdef _OPENMP
+  std::vector<std::vector<uint32_t>> part(std::max(1, omp_get_max_threads()));  // >= the region's team size
+#else
+  std::vector<std::vector<uint32_t>> part(1);
+#endif
+#pragma omp parallel
+  {
+    const int t = thread_id(), nt = thread_count();
+    size_t i0, i1;
+    block_of(n, t, nt, i0, i1);
+    std::vector<uint32_t>& out = part[t];
+    std::vector<std::pair<uint64_t, uint32_t>> cand;
+    for (size_t i = i0; i < i1; ++i) {
+      cand.clear();
+      const int cx = cidx(p.x[i], 0), cy = cidx(p.x[i], 1), cz = cidx(p.x[i], 2);
+      for (int dz = -1; dz <= 1; ++dz) {
+        const int z = cz + dz;
+        if (z < 0 || z >= nc[2]) continue;
+        for (int dy = -1; dy <= 1; ++dy) {
+          const int y = cy + dy;
+          if (y < 0 || y >= nc[1]) continue;
+          for (int dx = -1; dx <= 1; ++dx) {
+            const int x = cx + dx;
+            if (x < 0 || x >= nc[0]) continue;
+            const size_t c = (size_t)x + nc[0] * ((size_t)y + nc[1] * (size_t)z);
+            for (uint32_t e = cstart[c]; e < cstart[c + 1]; ++e) {
+              const uint32_t j = cpart[e];
+              if (p.id[j] <= p.id[i]) continue;
+              const double rc = p.r[i] + p.r[j] + skin_;
+              if ((p.x[i] - p.x[j]).squaredNorm() < rc * rc) cand.emplace_back(p.id[j], j);
+            }
           }
         }
       }
+      std::sort(cand.begin(), cand.end());
+      for (auto& c : cand) out.push_back(c.second);
+      pstart_[i + 1] = (uint32_t)cand.size();
     }
-    std::sort(cand.begin(), cand.end());
-    for (auto& c : cand) {
-      pi_.push_back((uint32_t)i);
-      pj_.push_back(c.second);
-    }
-    pstart_[i + 1] = (uint32_t)pi_.size();
   }
-  const size_t np = pi_.size();
+  std::partial_sum(pstart_.begin(), pstart_.end(), pstart_.begin());
+  const size_t np = pstart_[n];
+  pj_.resize(np);
+  pi_.resize(np);
+  {
+    size_t o = 0;
+    for (auto& v : part) {
+      std::copy(v.begin(), v.end(), pj_.begin() + o);
+      o += v.size();
+    }
+  }
+  for (size_t i = 0; i < n; ++i) std::fill(pi_.begin() + pstart_[i], pi_.begin() + pstart_[i + 1], (uint32_t)i);
   pshear_.assign(np, Vec3::Zero());
   pf_.assign(np, Vec3::Zero());
   pti_.assign(np, Vec3::Zero());
   ptj_.assign(np, Vec3::Zero());
   pover_.assign(np, 0.0);
-  pkn_.assign(np, 0.0);
   pslide_.assign(np, 0);
-  // Transfer histories by id: hist is sorted by (id_lo, id_hi); owner lists are sorted by partner id.
-  if (!hist.empty()) {
+  if (same_indexing) {
+    transfer_histories(old_start, old_j, old_shear, true);
+  } else if (!hist.empty()) {
+    // Transfer by id: hist is sorted by (id_lo, id_hi); owner lists are sorted by partner id.
+#pragma omp parallel for schedule(static, 256)
     for (size_t i = 0; i < n; ++i) {
       if (pstart_[i] == pstart_[i + 1]) continue;
       auto it = std::lower_bound(hist.begin(), hist.end(), p.id[i],
@@ -230,28 +281,21 @@ void Simulation::build_neighbours() {
       }
     }
   }
-  // Gather lists: for each particle, its pairs sorted by partner id (fixed summation order).
-  gstart_.assign(n + 1, 0);
-  for (size_t k = 0; k < np; ++k) {
-    gstart_[pi_[k] + 1]++;
-    gstart_[pj_[k] + 1]++;
-  }
-  std::partial_sum(gstart_.begin(), gstart_.end(), gstart_.begin());
-  gent_.assign(2 * np, 0);
+  // Incoming lists (see the header): filled in owner-index order, then sorted by owner id where the memory
+  // order is not the id order.
+  instart_.assign(n + 1, 0);
+  for (size_t k = 0; k < np; ++k) instart_[pj_[k] + 1]++;
+  std::partial_sum(instart_.begin(), instart_.end(), instart_.begin());
+  inpair_.assign(np, 0);
   {
-    std::vector<uint32_t> fill(gstart_.begin(), gstart_.end() - 1);
-    for (size_t k = 0; k < np; ++k) {
-      gent_[fill[pi_[k]]++] = (uint32_t)(k << 1);
-      gent_[fill[pj_[k]]++] = (uint32_t)((k << 1) | 1u);
-    }
+    std::vector<uint32_t> fill(instart_.begin(), instart_.end() - 1);
+    for (size_t k = 0; k < np; ++k) inpair_[fill[pj_[k]]++] = (uint32_t)k;
   }
-  for (size_t k = 0; k < n; ++k) {
-    std::sort(gent_.begin() + gstart_[k], gent_.begin() + gstart_[k + 1], [&](uint32_t a, uint32_t b) {
-      const uint32_t pa = a >> 1, pb = b >> 1;
-      const uint64_t ia = (a & 1u) ? p.id[pi_[pa]] : p.id[pj_[pa]];
-      const uint64_t ib = (b & 1u) ? p.id[pi_[pb]] : p.id[pj_[pb]];
-      return ia < ib;
-    });
+  if (!std::is_sorted(p.id.begin(), p.id.end())) {
+#pragma omp parallel for schedule(static, 256)
+    for (size_t k = 0; k < n; ++k)
+      std::sort(inpair_.begin() + instart_[k], inpair_.begin() + instart_[k + 1],
+                [&](uint32_t a, uint32_t b) { return p.id[pi_[a]] < p.id[pi_[b]]; });
   }
   // Wall candidates: grains closer than the skin to a wall. Wall shear histories follow the grain's id.
   std::array<std::vector<Vec3>, 6> old_ws = wall_shear;
@@ -267,25 +311,42 @@ void Simulation::build_neighbours() {
       if (it != m.end() && it->first == p.id[k]) old_index[k] = it->second;
     }
   }
+  wk_.clear();
+  wwl_.clear();
   for (int wl = 0; wl < 6; ++wl) {
     const int a = wl / 2;
-    wall_shear[wl].assign(n, Vec3::Zero());
-    for (size_t k = 0; k < n; ++k) {
-      size_t o = k;
-      if (!old_index.empty()) o = old_index[k];  // no earlier build: wall_shear is in the current order
-      if (o != SIZE_MAX && o < old_ws[wl].size()) wall_shear[wl][k] = old_ws[wl][o];
+    if (!old_index.empty() || old_ws[wl].size() != n) {
+      wall_shear[wl].assign(n, Vec3::Zero());
+      for (size_t k = 0; k < n; ++k) {
+        size_t o = k;
+        if (!old_index.empty()) o = old_index[k];  // no earlier build: wall_shear is in the current order
+        if (o != SIZE_MAX && o < old_ws[wl].size()) wall_shear[wl][k] = old_ws[wl][o];
+      }
     }
-    wc_[wl].clear();
+    wofs_[wl] = wk_.size();
     for (size_t k = 0; k < n; ++k) {
       const double gap = (wl % 2 == 0) ? p.x[k][a] - wall_pos[wl] : wall_pos[wl] - p.x[k][a];
-      if (gap - p.r[k] < skin_) wc_[wl].push_back((uint32_t)k);
+      if (gap - p.r[k] < skin_) {
+        wk_.push_back((uint32_t)k);
+        wwl_.push_back((unsigned char)wl);
+      }
     }
-    wf_[wl].assign(wc_[wl].size(), Vec3::Zero());
-    wt_[wl].assign(wc_[wl].size(), Vec3::Zero());
-    wfn_[wl].assign(wc_[wl].size(), 0.0);
-    wkn_[wl].assign(wc_[wl].size(), 0.0);
-    wover_[wl].assign(wc_[wl].size(), 0.0);
     wall_build_[wl] = wall_pos[wl];
+  }
+  wofs_[6] = wk_.size();
+  const size_t nw = wk_.size();
+  wf_.assign(nw, Vec3::Zero());
+  wt_.assign(nw, Vec3::Zero());
+  wfn_.assign(nw, 0.0);
+  wkn_.assign(nw, 0.0);
+  wover_.assign(nw, 0.0);
+  wgstart_.assign(n + 1, 0);
+  for (size_t c = 0; c < nw; ++c) wgstart_[wk_[c] + 1]++;
+  std::partial_sum(wgstart_.begin(), wgstart_.end(), wgstart_.begin());
+  wgent_.assign(nw, 0);
+  {
+    std::vector<uint32_t> fill(wgstart_.begin(), wgstart_.end() - 1);
+    for (size_t c = 0; c < nw; ++c) wgent_[fill[wk_[c]]++] = (uint32_t)c;  // wall order within a particle
   }
   x_build_ = p.x;
   build_ids_ = p.id;
@@ -294,164 +355,169 @@ void Simulation::build_neighbours() {
   ++rebuilds_;
 }
 
-void Simulation::pair_forces() {
+// Same particles at the same indices: merge each owner's old and new partner lists (both sorted by partner id).
+void Simulation::transfer_histories(const std::vector<uint32_t>& old_start, const std::vector<uint32_t>& old_j,
+                                    const std::vector<Vec3>& old_shear, bool) {
   const size_t n = p.size();
-  const double dt_ = dt;
-  // Per-material pair parameters (paper eqs 3-4 with mean G, nu).
-  const size_t nm = materials.size();
-  std::vector<HertzMindlin::Params> pp(nm * nm);
-  for (size_t a = 0; a < nm; ++a)
-    for (size_t b = 0; b < nm; ++b) {
-      pp[a * nm + b] = HertzMindlin::params(materials[a].G, materials[a].nu, effective_mu((int)a), materials[b].G,
-                                            materials[b].nu, effective_mu((int)b));
-    }
-#pragma omp parallel for schedule(static, 64)
-  for (size_t i = 0; i < n; ++i) {
-    const Vec3 xi = p.x[i], vi = p.v[i], wi = p.w[i];
-    const double ri = p.r[i];
-    for (uint32_t k = pstart_[i]; k < pstart_[i + 1]; ++k) {
-      const uint32_t j = pj_[k];
-      const Vec3 d = xi - p.x[j];
-      const double rs = ri + p.r[j];
-      const double d2 = d.squaredNorm();
-      if (d2 >= rs * rs) {
-        if (pover_[k] > 0 || pshear_[k].squaredNorm() > 0) {  // separated since the last step: clear once
-          pover_[k] = 0;
-          pkn_[k] = 0;
-          pslide_[k] = 0;
-          pshear_[k].setZero();
-          pf_[k].setZero();
-          pti_[k].setZero();
-          ptj_[k].setZero();
-        }
-        continue;
-      }
-      const double dist = std::sqrt(d2);
-      HertzMindlin::Geometry g;
-      g.n = d / dist;
-      g.overlap = rs - dist;
-      const double rj = p.r[j];
-      g.Rstar = ri * rj / rs;
-      const double li = ri - 0.5 * g.overlap, lj = rj - 0.5 * g.overlap;  // branch lengths to contact point
-      g.vrel = vi - p.v[j] - (li * wi + lj * p.w[j]).cross(g.n);
-      const auto res = HertzMindlin::evaluate(g, pshear_[k], pp[p.mat[i] * nm + p.mat[j]], dt_);
-      pshear_[k] = res.shear;
-      pf_[k] = res.force;
-      pover_[k] = g.overlap;
-      pkn_[k] = res.kn_tangent;
-      pslide_[k] = res.sliding;
-      const Vec3 nxs = g.n.cross(res.shear);
-      pti_[k] = -li * nxs;
-      ptj_[k] = -lj * nxs;
-    }
-  }
-}
-
-void Simulation::wall_forces() {
-  const double dt_ = dt;
-  const size_t nm = materials.size();
-  std::vector<HertzMindlin::Params> wp(nm);
-  for (size_t a = 0; a < nm; ++a) wp[a] = wall_params((int)a);
-  for (int wl = 0; wl < 6; ++wl) {
-    const int a = wl / 2;
-    const double sgn = (wl % 2 == 0) ? 1.0 : -1.0;  // wall normal into the specimen
-    Vec3 nrm = Vec3::Zero();
-    nrm[a] = sgn;
-    Vec3 vw = Vec3::Zero();
-    vw[a] = wall_vel[wl];
-    const auto& cand = wc_[wl];
-#pragma omp parallel for schedule(static, 64)
-    for (size_t c = 0; c < cand.size(); ++c) {
-      const uint32_t k = cand[c];
-      const double gap = sgn * (p.x[k][a] - wall_pos[wl]);
-      const double U = p.r[k] - gap;
-      if (U <= 0) {
-        wfn_[wl][c] = 0;
-        wkn_[wl][c] = 0;
-        wover_[wl][c] = 0;
-        wf_[wl][c].setZero();
-        wt_[wl][c].setZero();
-        wall_shear[wl][k].setZero();
-        continue;
-      }
-      HertzMindlin::Geometry g;
-      g.n = nrm;
-      g.overlap = U;
-      g.Rstar = p.r[k];
-      const double l = p.r[k] - 0.5 * U;
-      g.vrel = p.v[k] - vw - (l * p.w[k]).cross(g.n);
-      const auto res = HertzMindlin::evaluate(g, wall_shear[wl][k], wp[p.mat[k]], dt_);
-      wall_shear[wl][k] = res.shear;
-      wf_[wl][c] = res.force;
-      wt_[wl][c] = -l * g.n.cross(res.shear);
-      wfn_[wl][c] = res.fn;
-      wkn_[wl][c] = res.kn_tangent;
-      wover_[wl][c] = U;
-    }
-    // Serial, fixed-order sums: bit-identical for any thread count.
-    double fsum = 0, ksum = 0;
-    for (size_t c = 0; c < cand.size(); ++c) {
-      fsum += wfn_[wl][c];
-      ksum += wkn_[wl][c];
-    }
-    wall_force[wl] = fsum;
-    wall_stiff[wl] = ksum;
-  }
-}
-
-void Simulation::compute_forces() {
-  if (need_rebuild_ || pstart_.size() != p.size() + 1) build_neighbours();
-  pair_forces();
-  wall_forces();
-  const size_t n = p.size();
+  if (old_start.size() != n + 1) return;
 #pragma omp parallel for schedule(static, 256)
-  for (size_t k = 0; k < n; ++k) {
-    Vec3 F = Vec3::Zero(), T = Vec3::Zero();
-    for (uint32_t e = gstart_[k]; e < gstart_[k + 1]; ++e) {
-      const uint32_t ent = gent_[e], pk = ent >> 1;
-      if (pover_[pk] <= 0) continue;  // not in contact: its slots are zero (adding +0 would change nothing)
-      if (ent & 1u) {
-        F -= pf_[pk];
-        T += ptj_[pk];
-      } else {
-        F += pf_[pk];
-        T += pti_[pk];
-      }
+  for (size_t i = 0; i < n; ++i) {
+    uint32_t o = old_start[i];
+    const uint32_t oe = old_start[i + 1];
+    for (uint32_t k = pstart_[i]; k < pstart_[i + 1] && o < oe; ++k) {
+      const uint64_t jid = p.id[pj_[k]];
+      while (o < oe && p.id[old_j[o]] < jid) ++o;
+      if (o < oe && old_j[o] == pj_[k]) pshear_[k] = old_shear[o];
     }
-    if (prm.gravity != 0) F[2] -= mass_[k] / prm.density_scale * prm.gravity;
-    p.f[k] = F;
-    p.t[k] = T;
   }
-  for (int wl = 0; wl < 6; ++wl)
-    for (size_t c = 0; c < wc_[wl].size(); ++c) {
-      if (wfn_[wl][c] <= 0) continue;
-      p.f[wc_[wl][c]] += wf_[wl][c];
-      p.t[wc_[wl][c]] += wt_[wl][c];
-    }
 }
 
 static inline double sgn(double v) { return (v > 0) - (v < 0); }
 
-void Simulation::gather_and_integrate() {
-  const size_t n = p.size();
-  const double delta = prm.damping, h = dt;
-  double maxd2 = 0;
-#pragma omp parallel for schedule(static, 256) reduction(max : maxd2)
-  for (size_t k = 0; k < n; ++k) {
-    // Cundall local non-viscous damping, per degree of freedom: F_d = -delta |F| sign(v) (Cundall 1987),
-    // using the half-step velocity (PFC centred-difference scheme).
-    Vec3 F = p.f[k], T = p.t[k];
-    for (int c = 0; c < 3; ++c) {
-      F[c] -= delta * std::abs(F[c]) * sgn(p.v[k][c]);
-      T[c] -= delta * std::abs(T[c]) * sgn(p.w[k][c]);
-    }
-    p.v[k] += (h / mass_[k]) * F;
-    p.w[k] += (h / inertia_[k]) * T;
-    p.x[k] += h * p.v[k];
-    maxd2 = std::max(maxd2, (p.x[k] - x_build_[k]).squaredNorm());
+void Simulation::forces_and_integrate(bool integrate) {
+  if (need_rebuild_ || pstart_.size() != p.size() + 1) build_neighbours();
+  const size_t n = p.size(), nw = wk_.size();
+  const double dt_ = dt;
+  // Per-material pair parameters (paper eqs 3-4 with mean G, nu) and wall parameters.
+  const size_t nm = materials.size();
+  pp_.resize(nm * nm);
+  wp_.resize(nm);
+  for (size_t a = 0; a < nm; ++a) {
+    wp_[a] = wall_params((int)a);
+    for (size_t b = 0; b < nm; ++b)
+      pp_[a * nm + b] = HertzMindlin::params(materials[a].G, materials[a].nu, effective_mu((int)a), materials[b].G,
+                                             materials[b].nu, effective_mu((int)b));
   }
-  if (maxd2 > 0.25 * skin_ * skin_) need_rebuild_ = true;
+  std::array<Vec3, 6> wnrm, wvel;
+  for (int wl = 0; wl < 6; ++wl) {
+    wnrm[wl].setZero();
+    wnrm[wl][wl / 2] = (wl % 2 == 0) ? 1.0 : -1.0;  // wall normal into the specimen
+    wvel[wl].setZero();
+    wvel[wl][wl / 2] = wall_vel[wl];
+  }
+  const double delta = prm.damping, h = dt, gz = prm.gravity, ds = prm.density_scale;
+  double maxd2 = 0;
+#pragma omp parallel
+  {
+#pragma omp for schedule(static, 64) nowait
+    for (size_t i = 0; i < n; ++i) {
+      const Vec3 xi = p.x[i], vi = p.v[i], wi = p.w[i];
+      const double ri = p.r[i];
+      for (uint32_t k = pstart_[i]; k < pstart_[i + 1]; ++k) {
+        const uint32_t j = pj_[k];
+        const Vec3 d = xi - p.x[j];
+        const double rs = ri + p.r[j];
+        const double d2 = d.squaredNorm();
+        if (d2 >= rs * rs) {
+          if (pover_[k] > 0 || pshear_[k].squaredNorm() > 0) {  // separated since the last step: clear once
+            pover_[k] = 0;
+            pslide_[k] = 0;
+            pshear_[k].setZero();
+            pf_[k].setZero();
+            pti_[k].setZero();
+            ptj_[k].setZero();
+          }
+          continue;
+        }
+        const double dist = std::sqrt(d2);
+        HertzMindlin::Geometry g;
+        g.n = d / dist;
+        g.overlap = rs - dist;
+        const double rj = p.r[j];
+        g.Rstar = ri * rj / rs;
+        const double li = ri - 0.5 * g.overlap, lj = rj - 0.5 * g.overlap;  // branch lengths to contact point
+        g.vrel = vi - p.v[j] - (li * wi + lj * p.w[j]).cross(g.n);
+        const auto res = HertzMindlin::evaluate(g, pshear_[k], pp_[p.mat[i] * nm + p.mat[j]], dt_);
+        pshear_[k] = res.shear;
+        pf_[k] = res.force;
+        pover_[k] = g.overlap;
+        pslide_[k] = res.sliding;
+        const Vec3 nxs = g.n.cross(res.shear);
+        pti_[k] = -li * nxs;
+        ptj_[k] = -lj * nxs;
+      }
+    }
+#pragma omp for schedule(static, 64)
+    for (size_t c = 0; c < nw; ++c) {
+      const uint32_t k = wk_[c];
+      const int wl = wwl_[c], a = wl / 2;
+      const double gap = wnrm[wl][a] * (p.x[k][a] - wall_pos[wl]);
+      const double U = p.r[k] - gap;
+      if (U <= 0) {
+        wfn_[c] = 0;
+        wkn_[c] = 0;
+        wover_[c] = 0;
+        wf_[c].setZero();
+        wt_[c].setZero();
+        wall_shear[wl][k].setZero();
+        continue;
+      }
+      HertzMindlin::Geometry g;
+      g.n = wnrm[wl];
+      g.overlap = U;
+      g.Rstar = p.r[k];
+      const double l = p.r[k] - 0.5 * U;
+      g.vrel = p.v[k] - wvel[wl] - (l * p.w[k]).cross(g.n);
+      const auto res = HertzMindlin::evaluate(g, wall_shear[wl][k], wp_[p.mat[k]], dt_);
+      wall_shear[wl][k] = res.shear;
+      wf_[c] = res.force;
+      wt_[c] = -l * g.n.cross(res.shear);
+      wfn_[c] = res.fn;
+      wkn_[c] = res.kn_tangent;
+      wover_[c] = U;
+    }
+    // (implicit barrier: every pair and wall force is known)
+#pragma omp for schedule(static, 256) reduction(max : maxd2)
+    for (size_t k = 0; k < n; ++k) {
+      // Fixed order: pairs by ascending partner id (incoming, then own), gravity, walls 0..5.
+      Vec3 F = Vec3::Zero(), T = Vec3::Zero();
+      for (uint32_t e = instart_[k]; e < instart_[k + 1]; ++e) {
+        const uint32_t pk = inpair_[e];
+        if (pover_[pk] <= 0) continue;  // not in contact: its slots are zero (adding +0 would change nothing)
+        F -= pf_[pk];
+        T += ptj_[pk];
+      }
+      for (uint32_t pk = pstart_[k]; pk < pstart_[k + 1]; ++pk) {
+        if (pover_[pk] <= 0) continue;
+        F += pf_[pk];
+        T += pti_[pk];
+      }
+      if (gz != 0) F[2] -= mass_[k] / ds * gz;
+      for (uint32_t e = wgstart_[k]; e < wgstart_[k + 1]; ++e) {
+        const uint32_t c = wgent_[e];
+        if (wfn_[c] <= 0) continue;
+        F += wf_[c];
+        T += wt_[c];
+      }
+      p.f[k] = F;
+      p.t[k] = T;
+      if (!integrate) continue;
+      // Cundall local non-viscous damping, per degree of freedom: F_d = -delta |F| sign(v) (Cundall 1987),
+      // using the half-step velocity (PFC centred-difference scheme).
+      for (int c = 0; c < 3; ++c) {
+        F[c] -= delta * std::abs(F[c]) * sgn(p.v[k][c]);
+        T[c] -= delta * std::abs(T[c]) * sgn(p.w[k][c]);
+      }
+      p.v[k] += (h / mass_[k]) * F;
+      p.w[k] += (h / inertia_[k]) * T;
+      p.x[k] += h * p.v[k];
+      maxd2 = std::max(maxd2, (p.x[k] - x_build_[k]).squaredNorm());
+    }
+  }
+  // Serial, fixed-order wall sums: bit-identical for any thread count.
+  for (int wl = 0; wl < 6; ++wl) {
+    double fsum = 0, ksum = 0;
+    for (size_t c = wofs_[wl]; c < wofs_[wl + 1]; ++c) {
+      fsum += wfn_[c];
+      ksum += wkn_[c];
+    }
+    wall_force[wl] = fsum;
+    wall_stiff[wl] = ksum;
+  }
+  if (integrate && maxd2 > 0.25 * skin_ * skin_) need_rebuild_ = true;
 }
+
+void Simulation::compute_forces() { forces_and_integrate(false); }
 
 void Simulation::servo_and_move_walls() {
   for (int a = 0; a < 3; ++a) {
@@ -478,8 +544,7 @@ void Simulation::servo_and_move_walls() {
 }
 
 void Simulation::step() {
-  compute_forces();
-  gather_and_integrate();
+  forces_and_integrate(true);
   servo_and_move_walls();
   ++step_count;
   time += dt;
@@ -510,12 +575,11 @@ State Simulation::measure() const {
     fsum += pf_[k].norm();
   }
   uint64_t wcount = 0;
-  for (int wl = 0; wl < 6; ++wl)
-    for (size_t c = 0; c < wc_[wl].size(); ++c)
-      if (wfn_[wl][c] > 0) {
-        ++wcount;
-        fsum += wf_[wl][c].norm();
-      }
+  for (size_t c = 0; c < wk_.size(); ++c)
+    if (wfn_[c] > 0) {
+      ++wcount;
+      fsum += wf_[c].norm();
+    }
   const size_t n = p.size();
   s.coordination = n ? 2.0 * s.contacts / n : 0;
   uint64_t n0 = 0, n1 = 0;

@@ -161,8 +161,8 @@ class Simulation {
   struct WallContactView { size_t i; int wall; double fn; double overlap; };
   template <class F> void for_each_wall_contact(F&& fn) const {
     for (int wl = 0; wl < 6; ++wl)
-      for (size_t c = 0; c < wc_[wl].size(); ++c)
-        if (wfn_[wl][c] > 0) fn(WallContactView{wc_[wl][c], wl, wfn_[wl][c], wover_[wl][c]});
+      for (size_t c = wofs_[wl]; c < wofs_[wl + 1]; ++c)
+        if (wfn_[c] > 0) fn(WallContactView{wk_[c], wl, wfn_[c], wover_[c]});
   }
 
   double effective_mu(int mat) const;
@@ -173,9 +173,11 @@ class Simulation {
 
  private:
   void build_neighbours();
-  void pair_forces();
-  void wall_forces();
-  void gather_and_integrate();
+  void transfer_histories(const std::vector<uint32_t>& old_start, const std::vector<uint32_t>& old_j,
+                          const std::vector<Vec3>& old_shear, bool same_indexing);
+  // One force evaluation (pairs, walls, gather) and, if integrate, the damped leapfrog update of the grains,
+  // in a single OpenMP parallel region (one fork and two barriers per step).
+  void forces_and_integrate(bool integrate);
   void servo_and_move_walls();
   bool need_rebuild_ = true;
   bool topology_changed_ = true;
@@ -185,18 +187,23 @@ class Simulation {
   std::vector<Vec3> x_build_;
   std::array<double, 6> wall_build_{};
   double skin_ = 0;
+  std::vector<HertzMindlin::Params> pp_, wp_;  // per material pair / per material against the walls
   // Half neighbour list (owner = lower id), CSR by owner index; per-owner sorted by partner id.
   std::vector<uint32_t> pstart_, pi_, pj_;
   std::vector<Vec3> pshear_, pf_, pti_, ptj_;
   std::vector<double> pover_;
   std::vector<unsigned char> pslide_;
-  std::vector<double> pkn_;
-  // Gather lists: for particle k, entries (pair index << 1 | is_partner), sorted by partner id.
-  std::vector<uint32_t> gstart_, gent_;
-  // Wall candidate lists and last wall contact data.
-  std::array<std::vector<uint32_t>, 6> wc_;
-  std::array<std::vector<Vec3>, 6> wf_, wt_;
-  std::array<std::vector<double>, 6> wfn_, wkn_, wover_;
+  // Incoming lists: for particle k, the pairs it is the partner of, sorted by owner id. Partners of k with a
+  // lower id are exactly these (owner = lower id), so "incoming, then own CSR range" visits k's contacts in
+  // ascending partner id: a summation order fixed by ids, whatever the memory order or thread count.
+  std::vector<uint32_t> instart_, inpair_;
+  // Wall candidates of all six walls, flat: wall wl owns entries [wofs_[wl], wofs_[wl+1]).
+  std::array<size_t, 7> wofs_{};
+  std::vector<uint32_t> wk_;          // particle index of each entry
+  std::vector<unsigned char> wwl_;    // wall of each entry
+  std::vector<Vec3> wf_, wt_;
+  std::vector<double> wfn_, wkn_, wover_;
+  std::vector<uint32_t> wgstart_, wgent_;  // per particle, its wall entries in wall order
   // Pending histories to import on the next build (restart / topology change).
   std::vector<PairHistory> pending_;
   bool have_pending_ = false;
