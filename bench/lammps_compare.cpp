@@ -1,8 +1,11 @@
 // crushprobe_lammps_compare: the crushprobe half of bench/lammps_compare.sh. Packs a 4913-grain specimen to
 // ~3 MPa (density-scaled for speed), writes it as a LAMMPS data file (real masses), then times crushprobe on
 // it with static walls, no damping, dt = 2e-8 s, the given skin and steps, on 1 and 2 threads.
-// Usage: crushprobe_lammps_compare <data file> <steps> <skin>; prints "crushprobe <threads> <particle-steps/s>".
+// Usage: crushprobe_lammps_compare <data file> <steps> <skin> [threads...] (default 1 2);
+// prints "crushprobe <threads> <particle-steps/s>" (wall clock) and, on stderr, the CPU-time rate as well.
 #include <chrono>
+#include <ctime>
+#include <vector>
 #include <cstdio>
 #include <string>
 
@@ -40,17 +43,27 @@ int main(int argc, char** argv) {
   s.dt = 2e-8;
   s.init();
   cp::write_lammps_data(s, data);
-  for (int threads : {1, 2}) {
+  std::vector<int> tlist;
+  for (int a = 4; a < argc; ++a) tlist.push_back(std::stoi(argv[a]));
+  if (tlist.empty()) tlist = {1, 2};
+  auto cpu_now = [] {
+    timespec ts;
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+    return ts.tv_sec + 1e-9 * ts.tv_nsec;
+  };
+  for (int threads : tlist) {
     cp::Simulation t = s;
     t.set_threads(threads);
     t.step();  // neighbour build outside the timing, as LAMMPS setup
     const uint64_t rb0 = t.rebuilds();
     const auto t0 = std::chrono::steady_clock::now();
+    const double c0 = cpu_now();
     for (long k = 0; k < steps; ++k) t.step();
     const double sec = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const double cpu = cpu_now() - c0;
     std::printf("crushprobe %d %.4g\n", threads, double(t.p.size()) * steps / sec);
-    std::fprintf(stderr, "crushprobe %d threads: %llu neighbour rebuilds in %ld steps\n", threads,
-                 (unsigned long long)(t.rebuilds() - rb0), steps);
+    std::fprintf(stderr, "crushprobe %d threads: %llu neighbour rebuilds in %ld steps, %zu pairs; %.4g particle-steps per CPU-second\n",
+                 threads, (unsigned long long)(t.rebuilds() - rb0), steps, t.neighbour_pairs(), double(t.p.size()) * steps / cpu);
   }
   return 0;
 }

@@ -260,9 +260,7 @@ void Simulation::build_neighbours() {
   }
   for (size_t i = 0; i < n; ++i) std::fill(pi_.begin() + pstart_[i], pi_.begin() + pstart_[i + 1], (uint32_t)i);
   pshear_.assign(np, Vec3::Zero());
-  pf_.assign(np, Vec3::Zero());
-  pti_.assign(np, Vec3::Zero());
-  ptj_.assign(np, Vec3::Zero());
+  pout_.assign(np, PairOut{Vec3::Zero(), Vec3::Zero()});
   pover_.assign(np, 0.0);
   pslide_.assign(np, 0);
   if (same_indexing) {
@@ -397,45 +395,66 @@ void Simulation::forces_and_integrate(bool integrate) {
   }
   const double delta = prm.damping, h = dt, gz = prm.gravity, ds = prm.density_scale;
   double maxd2 = 0;
+  pk_.resize(n);
+  fown_.resize(n);
+  town_.resize(n);
 #pragma omp parallel
   {
+#pragma omp for schedule(static, 256)
+    for (size_t k = 0; k < n; ++k) {
+      Packed& q = pk_[k];
+      for (int c = 0; c < 3; ++c) {
+        q.x[c] = p.x[k][c];
+        q.v[c] = p.v[k][c];
+        q.w[c] = p.w[k][c];
+      }
+      q.r = p.r[k];
+      q.mat = p.mat[k];
+    }
+    // (implicit barrier: packed copies complete)
 #pragma omp for schedule(static, 64) nowait
     for (size_t i = 0; i < n; ++i) {
-      const Vec3 xi = p.x[i], vi = p.v[i], wi = p.w[i];
-      const double ri = p.r[i];
+      const Packed& qi = pk_[i];
+      const Vec3 xi(qi.x[0], qi.x[1], qi.x[2]), vi(qi.v[0], qi.v[1], qi.v[2]), wi(qi.w[0], qi.w[1], qi.w[2]);
+      const double ri = qi.r;
+      const size_t mi = (size_t)qi.mat * nm;
+      Vec3 Fi = Vec3::Zero(), Ti = Vec3::Zero();
       for (uint32_t k = pstart_[i]; k < pstart_[i + 1]; ++k) {
-        const uint32_t j = pj_[k];
-        const Vec3 d = xi - p.x[j];
-        const double rs = ri + p.r[j];
+        const Packed& qj = pk_[pj_[k]];
+        const Vec3 d(xi[0] - qj.x[0], xi[1] - qj.x[1], xi[2] - qj.x[2]);
+        const double rs = ri + qj.r;
         const double d2 = d.squaredNorm();
         if (d2 >= rs * rs) {
           if (pover_[k] > 0 || pshear_[k].squaredNorm() > 0) {  // separated since the last step: clear once
             pover_[k] = 0;
             pslide_[k] = 0;
             pshear_[k].setZero();
-            pf_[k].setZero();
-            pti_[k].setZero();
-            ptj_[k].setZero();
+            pout_[k].f.setZero();
+            pout_[k].tj.setZero();
           }
           continue;
         }
         const double dist = std::sqrt(d2);
         HertzMindlin::Geometry g;
-        g.n = d / dist;
+        g.n = d * (1.0 / dist);
         g.overlap = rs - dist;
-        const double rj = p.r[j];
+        const double rj = qj.r;
         g.Rstar = ri * rj / rs;
         const double li = ri - 0.5 * g.overlap, lj = rj - 0.5 * g.overlap;  // branch lengths to contact point
-        g.vrel = vi - p.v[j] - (li * wi + lj * p.w[j]).cross(g.n);
-        const auto res = HertzMindlin::evaluate(g, pshear_[k], pp_[p.mat[i] * nm + p.mat[j]], dt_);
+        const Vec3 vj(qj.v[0], qj.v[1], qj.v[2]), wj(qj.w[0], qj.w[1], qj.w[2]);
+        g.vrel = vi - vj - (li * wi + lj * wj).cross(g.n);
+        const auto res = HertzMindlin::evaluate(g, pshear_[k], pp_[mi + qj.mat], dt_);
         pshear_[k] = res.shear;
-        pf_[k] = res.force;
+        pout_[k].f = res.force;
         pover_[k] = g.overlap;
         pslide_[k] = res.sliding;
         const Vec3 nxs = g.n.cross(res.shear);
-        pti_[k] = -li * nxs;
-        ptj_[k] = -lj * nxs;
+        Fi += res.force;
+        Ti -= li * nxs;
+        pout_[k].tj = -lj * nxs;
       }
+      fown_[i] = Fi;
+      town_[i] = Ti;
     }
 #pragma omp for schedule(static, 64)
     for (size_t c = 0; c < nw; ++c) {
@@ -469,19 +488,17 @@ void Simulation::forces_and_integrate(bool integrate) {
     // (implicit barrier: every pair and wall force is known)
 #pragma omp for schedule(static, 256) reduction(max : maxd2)
     for (size_t k = 0; k < n; ++k) {
-      // Fixed order: pairs by ascending partner id (incoming, then own), gravity, walls 0..5.
+      // Fixed order (see the header): incoming pairs, own pairs, gravity, walls 0..5.
       Vec3 F = Vec3::Zero(), T = Vec3::Zero();
       for (uint32_t e = instart_[k]; e < instart_[k + 1]; ++e) {
         const uint32_t pk = inpair_[e];
-        if (pover_[pk] <= 0) continue;  // not in contact: its slots are zero (adding +0 would change nothing)
-        F -= pf_[pk];
-        T += ptj_[pk];
-      }
-      for (uint32_t pk = pstart_[k]; pk < pstart_[k + 1]; ++pk) {
+        // Not in contact: both slots are zero; skipping them keeps a sum of exact zeros at +0.
         if (pover_[pk] <= 0) continue;
-        F += pf_[pk];
-        T += pti_[pk];
+        F -= pout_[pk].f;
+        T += pout_[pk].tj;
       }
+      F += fown_[k];
+      T += town_[k];
       if (gz != 0) F[2] -= mass_[k] / ds * gz;
       for (uint32_t e = wgstart_[k]; e < wgstart_[k + 1]; ++e) {
         const uint32_t c = wgent_[e];
@@ -572,7 +589,7 @@ State Simulation::measure() const {
     s.sliding += pslide_[k];
     nc[pi_[k]]++;
     nc[pj_[k]]++;
-    fsum += pf_[k].norm();
+    fsum += pout_[k].f.norm();
   }
   uint64_t wcount = 0;
   for (size_t c = 0; c < wk_.size(); ++c)

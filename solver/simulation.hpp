@@ -155,7 +155,7 @@ class Simulation {
   struct ContactView { size_t i, j; Vec3 force; double overlap; };
   template <class F> void for_each_contact(F&& fn) const {
     for (size_t k = 0; k < pi_.size(); ++k)
-      if (pover_[k] > 0) fn(ContactView{pi_[k], pj_[k], pf_[k], pover_[k]});
+      if (pover_[k] > 0) fn(ContactView{pi_[k], pj_[k], pout_[k].f, pover_[k]});
   }
   // Wall contacts of the last force evaluation: (particle index, wall, normal force, overlap).
   struct WallContactView { size_t i; int wall; double fn; double overlap; };
@@ -188,14 +188,22 @@ class Simulation {
   std::array<double, 6> wall_build_{};
   double skin_ = 0;
   std::vector<HertzMindlin::Params> pp_, wp_;  // per material pair / per material against the walls
+  // Per-step packed copies read by the pair loop (one cache line per partner instead of five arrays).
+  struct alignas(64) Packed { double x[3], r, v[3], w[3]; int32_t mat; };
+  std::vector<Packed> pk_;
+  std::vector<Vec3> fown_, town_;  // per owner: sum over its own pairs (ascending partner id)
   // Half neighbour list (owner = lower id), CSR by owner index; per-owner sorted by partner id.
   std::vector<uint32_t> pstart_, pi_, pj_;
-  std::vector<Vec3> pshear_, pf_, pti_, ptj_;
+  std::vector<Vec3> pshear_;  // shear-force history of each pair
+  // What the partner's gather reads, side by side: force on the owner and torque on the partner (both zero
+  // while the pair is not in contact).
+  struct PairOut { Vec3 f, tj; };
+  std::vector<PairOut> pout_;
   std::vector<double> pover_;
   std::vector<unsigned char> pslide_;
-  // Incoming lists: for particle k, the pairs it is the partner of, sorted by owner id. Partners of k with a
-  // lower id are exactly these (owner = lower id), so "incoming, then own CSR range" visits k's contacts in
-  // ascending partner id: a summation order fixed by ids, whatever the memory order or thread count.
+  // Incoming lists: for particle k, the pairs it is the partner of, sorted by owner id (owner = lower id).
+  // Summation order of k's force: (sum over incoming pairs, ascending owner id) + (sum over own pairs,
+  // ascending partner id, accumulated in the pair loop): fixed by ids, whatever the memory order or threads.
   std::vector<uint32_t> instart_, inpair_;
   // Wall candidates of all six walls, flat: wall wl owns entries [wofs_[wl], wofs_[wl+1]).
   std::array<size_t, 7> wofs_{};
