@@ -2,11 +2,16 @@
 # Speed side by side with LAMMPS (29 Sep 2021) on one packing (4913 grains, ~3 MPa, static walls, no damping,
 # dt = 2e-8 s, same skin and steps): crushprobe on 1 and 2 threads; LAMMPS `granular` hertz/material +
 # mindlin/force and `gran/hertz/history` (Kn = 4/3 E*, Kt = 8 G*), each with 3 static `fix wall/gran` planes
-# (6 walls), on 1 and 2 MPI ranks. Prints particle-steps/s and ratios. Usage: bench/lammps_compare.sh <build dir> [steps]
+# (6 walls), on 1 and 2 MPI ranks. Each configuration runs `reps` times, interleaved (this VM's second core is
+# shared and its speed varies run to run); prints every run, then the median and best particle-steps/s per
+# configuration and the ratios of medians and of bests.
+# Usage: bench/lammps_compare.sh <build dir> [steps] [reps]
 set -eu
-build=${1:?build dir}; steps=${2:-5000}; skin=1e-5
+build=${1:?build dir}; steps=${2:-5000}; reps=${3:-3}; skin=1e-5
 work=$(mktemp -d); trap 'rm -rf "$work"' EXIT
-"$build/tests/crushprobe_lammps_compare" "$work/packing.data" "$steps" "$skin" | tee "$work/cp.txt"
+tl=""; i=0; while [ $i -lt "$reps" ]; do tl="$tl 1 2"; i=$((i+1)); done
+# shellcheck disable=SC2086
+"$build/tests/crushprobe_lammps_compare" "$work/packing.data" "$steps" "$skin" $tl | tee "$work/cp.txt"
 G=3e9; nu=0.3; mu=0.35
 E=$(awk -v G=$G -v nu=$nu 'BEGIN{printf "%.17g", 2*G*(1+nu)}')
 kn=$(awk -v G=$G -v nu=$nu 'BEGIN{printf "%.17g", 4/3*G/(1-nu)}')      # 4/3 E*, E* = G/(1-nu)
@@ -39,13 +44,20 @@ fix wz all wall/gran granular hertz $knw 0.0 tangential mindlin $ktw 0.0 0.0 zpl
 thermo 1000
 run $steps
 EOI
-  for np in 1 2; do
+  for rep in $(seq "$reps"); do for np in 1 2; do
     OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 mpirun --oversubscribe -np $np \
       lmp -in "$work/in.$style" -log "$work/log.$style.$np" -screen none -nocite
     awk -v s=$style -v np=$np '/^Loop time of/{printf "lammps_%s %d %.4g\n", s, np, $(NF-1)*$(NF-4)/$4}' \
       "$work/log.$style.$np" | tee -a "$work/cp.txt"
-  done
+    if [ "$rep" = 1 ]; then grep -h "^Neighbor list builds" "$work/log.$style.$np" | sed "s/^/lammps $style $np ranks: /" >&2; fi
+  done; done
 done
-awk '$1=="crushprobe"{c[$2]=$3} $1 ~ /^lammps_/{l[$1" "$2]=$3}
-     END{for (k in l){split(k,a," "); printf "crushprobe(%d threads) / %s(%d ranks) = %.2f\n", a[2], a[1], a[2], c[a[2]]/l[k]}}' \
-  "$work/cp.txt" | sort
+sort -k1,1 -k2,2n -k3,3g "$work/cp.txt" | awk '$1=="crushprobe" || $1 ~ /^lammps_/ {k=$1" "$2; v[k]=v[k]" "$3; n[k]++}
+  END{for (k in v){m=split(substr(v[k],2),a," "); med=a[int((m+1)/2)]; best=a[m]; printf "%s median %.4g best %.4g (%d runs)\n", k, med, best, m}}' \
+  | sort > "$work/stats.txt"
+cat "$work/stats.txt"
+awk '{split($1" "$2,a," "); med[$1" "$2]=$4; best[$1" "$2]=$6}
+  END{for (k in med){split(k,a," "); if (a[1]=="crushprobe") continue;
+    printf "crushprobe(%d threads) / %s(%d ranks) = %.2f (medians), %.2f (bests)\n", a[2], a[1], a[2], med["crushprobe "a[2]]/med[k], best["crushprobe "a[2]]/best[k]}
+    printf "crushprobe 2 threads / 1 thread = %.2f (medians), %.2f (bests)\n", med["crushprobe 2"]/med["crushprobe 1"], best["crushprobe 2"]/best["crushprobe 1"]}' \
+  "$work/stats.txt" | sort

@@ -43,6 +43,7 @@ density_scale = 1.0
 skin = 0.0                    # 0: 0.2 x smallest radius
 servo_alpha = 0.5
 servo_max_rate = 20.0
+sort_interval = 20            # spatial sort of the particles every N neighbour builds (speed only; 0 = off)
 
 [confinement]
 pressure = 1.0e6
@@ -240,6 +241,7 @@ JobConfig parse_config(const std::string& text, const std::string& source) {
   p.skin = r.nonneg("solver.skin", p.skin);
   p.servo_alpha = r.positive("solver.servo_alpha", p.servo_alpha);
   p.servo_max_rate = r.positive("solver.servo_max_rate", p.servo_max_rate);
+  p.sort_interval = (int)r.integer("solver.sort_interval", p.sort_interval, 0);
   p.seed = s.seed;
   p.threads = c.threads;
 

@@ -45,6 +45,16 @@ struct Particles {
     }
     resize(o);
   }
+
+  // New memory order: particle k moves to position q where order[q] = k (a permutation of 0..size()-1).
+  void permute(const std::vector<uint32_t>& order) {
+    auto apply = [&](auto& a) {
+      auto b = a;
+      for (size_t q = 0; q < order.size(); ++q) b[q] = a[order[q]];
+      a.swap(b);
+    };
+    apply(id); apply(x); apply(v); apply(w); apply(f); apply(t); apply(r); apply(mat); apply(strength); apply(gen);
+  }
 };
 
 }  // namespace cp

@@ -158,15 +158,47 @@ inline int thread_count() {
 }
 }  // namespace
 
+// Cells of twice the largest radius, ordered z-major, so contiguous blocks of particles are slabs in z.
+void Simulation::spatial_sort() {
+  const size_t n = p.size();
+  double rmax = 0;
+  for (size_t k = 0; k < n; ++k) rmax = std::max(rmax, p.r[k]);
+  std::array<int, 3> nc;
+  for (int a = 0; a < 3; ++a) nc[a] = std::max(1, std::min(1024, (int)std::floor(length(a) / (2 * rmax))));
+  std::vector<std::pair<uint64_t, uint64_t>> key(n);  // (cell, id): ids break ties, so the order is unique
+  for (size_t k = 0; k < n; ++k) {
+    uint64_t c = 0;
+    for (int a = 2; a >= 0; --a) {
+      const int ca = std::clamp((int)std::floor((p.x[k][a] - wall_pos[2 * a]) / length(a) * nc[a]), 0, nc[a] - 1);
+      c = c * (uint64_t)nc[a] + (uint64_t)ca;
+    }
+    key[k] = {c, p.id[k]};
+  }
+  std::vector<uint32_t> order(n);
+  std::iota(order.begin(), order.end(), 0u);
+  std::sort(order.begin(), order.end(), [&](uint32_t a, uint32_t b) { return key[a] < key[b]; });
+  p.permute(order);
+}
+
 void Simulation::build_neighbours() {
   const size_t n = p.size();
+  const bool sort_now = prm.sort_interval > 0 && n > 1 && (!sorted_once_ || builds_since_sort_ + 1 >= (uint64_t)prm.sort_interval);
   // Index-keyed transfer when nothing was reordered since the last build (the common case); else by ids.
-  const bool same_indexing = !have_pending_ && !topology_changed_ && build_ids_ == p.id;
+  const bool same_indexing = !sort_now && !have_pending_ && !topology_changed_ && build_ids_ == p.id;
   std::vector<PairHistory> hist;
   if (!same_indexing) hist = have_pending_ ? std::move(pending_) : export_pair_histories();
   have_pending_ = false;
   pending_.clear();
-  if (mass_.size() != n || topology_changed_) {  // grains added or removed (crushing): recompute masses
+  // Ids in the order wall_shear is stored in: that of the last build (or, before any, of the caller).
+  const std::vector<uint64_t> ws_ids = build_ids_.empty() ? p.id : build_ids_;
+  if (sort_now) {
+    spatial_sort();
+    builds_since_sort_ = 0;
+    sorted_once_ = true;
+  } else {
+    ++builds_since_sort_;
+  }
+  if (mass_.size() != n || topology_changed_ || sort_now) {  // grains added, removed or moved: recompute masses
     mass_.resize(n);
     inertia_.resize(n);
     for (size_t k = 0; k < n; ++k) {
@@ -296,12 +328,10 @@ void Simulation::build_neighbours() {
                 [&](uint32_t a, uint32_t b) { return p.id[pi_[a]] < p.id[pi_[b]]; });
   }
   // Wall candidates: grains closer than the skin to a wall. Wall shear histories follow the grain's id.
-  std::array<std::vector<Vec3>, 6> old_ws = wall_shear;
-  const bool reordered = topology_changed_ || build_ids_.size() != n;
-  std::vector<size_t> old_index;
-  if (reordered && !build_ids_.empty()) {
-    std::vector<std::pair<uint64_t, size_t>> m(build_ids_.size());
-    for (size_t k = 0; k < build_ids_.size(); ++k) m[k] = {build_ids_[k], k};
+  std::vector<size_t> old_index;  // old position of each particle's wall shear (SIZE_MAX: new grain)
+  if (ws_ids != p.id) {
+    std::vector<std::pair<uint64_t, size_t>> m(ws_ids.size());
+    for (size_t k = 0; k < ws_ids.size(); ++k) m[k] = {ws_ids[k], k};
     std::sort(m.begin(), m.end());
     old_index.assign(n, SIZE_MAX);
     for (size_t k = 0; k < n; ++k) {
@@ -309,20 +339,24 @@ void Simulation::build_neighbours() {
       if (it != m.end() && it->first == p.id[k]) old_index[k] = it->second;
     }
   }
+  id_order_.resize(n);
+  std::iota(id_order_.begin(), id_order_.end(), 0u);
+  if (!std::is_sorted(p.id.begin(), p.id.end()))
+    std::sort(id_order_.begin(), id_order_.end(), [&](uint32_t a, uint32_t b) { return p.id[a] < p.id[b]; });
   wk_.clear();
   wwl_.clear();
   for (int wl = 0; wl < 6; ++wl) {
     const int a = wl / 2;
-    if (!old_index.empty() || old_ws[wl].size() != n) {
-      wall_shear[wl].assign(n, Vec3::Zero());
+    if (!old_index.empty() || wall_shear[wl].size() != n) {
+      std::vector<Vec3> nw(n, Vec3::Zero());
       for (size_t k = 0; k < n; ++k) {
-        size_t o = k;
-        if (!old_index.empty()) o = old_index[k];  // no earlier build: wall_shear is in the current order
-        if (o != SIZE_MAX && o < old_ws[wl].size()) wall_shear[wl][k] = old_ws[wl][o];
+        const size_t o = old_index.empty() ? k : old_index[k];
+        if (o != SIZE_MAX && o < wall_shear[wl].size()) nw[k] = wall_shear[wl][o];
       }
+      wall_shear[wl].swap(nw);
     }
     wofs_[wl] = wk_.size();
-    for (size_t k = 0; k < n; ++k) {
+    for (uint32_t k : id_order_) {  // id order: the wall force sums do not depend on memory order
       const double gap = (wl % 2 == 0) ? p.x[k][a] - wall_pos[wl] : wall_pos[wl] - p.x[k][a];
       if (gap - p.r[k] < skin_) {
         wk_.push_back((uint32_t)k);
@@ -578,35 +612,52 @@ State Simulation::measure() const {
     s.length[a] = length(a);
     s.strain[a] = ref_length[a] > 0 ? (ref_length[a] - length(a)) / ref_length[a] : 0;
   }
+  // Every floating-point sum runs in id order, so the state does not depend on memory order (spatial sort).
+  const size_t n = p.size();
+  const bool lists_valid = !topology_changed_ && pstart_.size() == n + 1 && id_order_.size() == n;
+  std::vector<uint32_t> ord;
+  if (lists_valid) {
+    ord = id_order_;
+  } else {
+    ord.resize(n);
+    std::iota(ord.begin(), ord.end(), 0u);
+    std::sort(ord.begin(), ord.end(), [&](uint32_t a, uint32_t b) { return p.id[a] < p.id[b]; });
+  }
   double vs = 0;
-  for (size_t k = 0; k < p.size(); ++k) vs += 4.0 / 3.0 * kPi * p.r[k] * p.r[k] * p.r[k];
+  for (uint32_t k : ord) vs += 4.0 / 3.0 * kPi * p.r[k] * p.r[k] * p.r[k];
   s.porosity = 1.0 - vs / (s.length[0] * s.length[1] * s.length[2]);
-  std::vector<int> nc(p.size(), 0);
+  std::vector<int> nc(n, 0);
   double fsum = 0;
-  for (size_t k = 0; k < pi_.size(); ++k) {
-    if (pover_[k] <= 0) continue;
+  auto visit = [&](size_t k) {
+    if (pover_[k] <= 0 || pi_[k] >= n || pj_[k] >= n) return;  // (stale lists after a topology change)
     ++s.contacts;
     s.sliding += pslide_[k];
     nc[pi_[k]]++;
     nc[pj_[k]]++;
     fsum += pout_[k].f.norm();
+  };
+  if (lists_valid) {
+    for (uint32_t i : ord)
+      for (uint32_t k = pstart_[i]; k < pstart_[i + 1]; ++k) visit(k);
+  } else {
+    for (size_t k = 0; k < pi_.size(); ++k) visit(k);
   }
   uint64_t wcount = 0;
-  for (size_t c = 0; c < wk_.size(); ++c)
+  for (size_t c = 0; c < wk_.size(); ++c)  // wall by wall, each in id order
     if (wfn_[c] > 0) {
       ++wcount;
       fsum += wf_[c].norm();
     }
-  const size_t n = p.size();
   s.coordination = n ? 2.0 * s.contacts / n : 0;
   uint64_t n0 = 0, n1 = 0;
   for (int c : nc) n0 += (c == 0), n1 += (c == 1);
   const double denom = double(n) - n0 - n1;
   s.mech_coordination = denom > 0 ? (2.0 * s.contacts - n1) / denom : 0;
   double fnet = 0, ke = 0;
-  for (size_t k = 0; k < n; ++k) {
+  for (uint32_t k : ord) {
+    const double m = k < mass_.size() && lists_valid ? mass_[k] : grain_mass(k);
     fnet += p.f[k].norm();
-    ke += 0.5 * mass_[k] * p.v[k].squaredNorm() + 0.5 * inertia_[k] * p.w[k].squaredNorm();
+    ke += 0.5 * m * p.v[k].squaredNorm() + 0.5 * (0.4 * m * p.r[k] * p.r[k]) * p.w[k].squaredNorm();
   }
   const uint64_t nct = s.contacts + wcount;
   s.ufr = (nct > 0 && fsum > 0) ? (fnet / n) / (fsum / nct) : 1.0;

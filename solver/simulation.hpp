@@ -36,6 +36,12 @@ struct SolverParams {
   // (mass_floor_radius / r)^2, so their Rayleigh time equals that of a grain of that radius and crushing does
   // not shrink the time step (quasi-static runs only; written into outputs). 0 = off.
   double mass_floor_radius = 0;
+  // Every sort_interval neighbour builds (and at the first), the particles are put in spatial order (cell of
+  // the neighbour grid, then id), so that each thread's contiguous block of particles is a slab of the
+  // specimen and its partners mostly its own (cache locality, no cross-core traffic). Results do not depend on
+  // memory order (sums are in id order), so this changes speed only. 0 = never (particle indices then stay
+  // those given to the solver; ids are the stable handle either way).
+  int sort_interval = 20;
 };
 
 // Control of one axis (both walls move symmetrically). Compression positive.
@@ -173,6 +179,7 @@ class Simulation {
 
  private:
   void build_neighbours();
+  void spatial_sort();
   void transfer_histories(const std::vector<uint32_t>& old_start, const std::vector<uint32_t>& old_j,
                           const std::vector<Vec3>& old_shear, bool same_indexing);
   // One force evaluation (pairs, walls, gather) and, if integrate, the damped leapfrog update of the grains,
@@ -182,6 +189,8 @@ class Simulation {
   bool need_rebuild_ = true;
   bool topology_changed_ = true;
   uint64_t rebuilds_ = 0;
+  uint64_t builds_since_sort_ = 0;
+  bool sorted_once_ = false;
 
   std::vector<double> mass_, inertia_;
   std::vector<Vec3> x_build_;
@@ -215,6 +224,7 @@ class Simulation {
   // Pending histories to import on the next build (restart / topology change).
   std::vector<PairHistory> pending_;
   bool have_pending_ = false;
+  std::vector<uint32_t> id_order_;   // particle indices in ascending id (at the last build)
   std::vector<uint64_t> build_ids_;  // ids at the last build (to detect reordering)
 };
 

@@ -1,6 +1,9 @@
 // Checkpoint round trip: a run continued from a checkpoint must be bit-identical to the uninterrupted run,
 // and bad files must fail cleanly (InputError, target untouched, no temporary left behind).
 #include <gtest/gtest.h>
+
+#include <algorithm>
+#include <numeric>
 #include <unistd.h>
 
 #include <filesystem>
@@ -45,17 +48,28 @@ Simulation branch_state(double wall_mu) {
   return sim;
 }
 
+// Compared by id: the solver may put particles in another memory order (spatial sort), which by design does
+// not change any result.
 void expect_identical(const Simulation& a, const Simulation& b) {
   ASSERT_EQ(a.p.size(), b.p.size());
   EXPECT_EQ(a.step_count, b.step_count);
   EXPECT_EQ(a.time, b.time);
-  EXPECT_EQ(a.p.id, b.p.id);
-  size_t dx = 0, dv = 0, dw = 0;
-  for (size_t k = 0; k < a.p.size(); ++k) {
-    dx += a.p.x[k] != b.p.x[k];
-    dv += a.p.v[k] != b.p.v[k];
-    dw += a.p.w[k] != b.p.w[k];
+  auto by_id = [](const Simulation& s) {
+    std::vector<size_t> o(s.p.size());
+    std::iota(o.begin(), o.end(), size_t{0});
+    std::sort(o.begin(), o.end(), [&](size_t i, size_t j) { return s.p.id[i] < s.p.id[j]; });
+    return o;
+  };
+  const auto oa = by_id(a), ob = by_id(b);
+  size_t did = 0, dx = 0, dv = 0, dw = 0;
+  for (size_t q = 0; q < oa.size(); ++q) {
+    const size_t i = oa[q], j = ob[q];
+    did += a.p.id[i] != b.p.id[j];
+    dx += a.p.x[i] != b.p.x[j];
+    dv += a.p.v[i] != b.p.v[j];
+    dw += a.p.w[i] != b.p.w[j];
   }
+  EXPECT_EQ(did, 0u) << "different grains";
   EXPECT_EQ(dx, 0u) << "positions differ";
   EXPECT_EQ(dv, 0u) << "velocities differ";
   EXPECT_EQ(dw, 0u) << "spins differ";

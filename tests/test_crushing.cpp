@@ -2,6 +2,8 @@
 // test, thread invariance, and the non-crushable / elastic probe models.
 #include <gtest/gtest.h>
 
+#include <map>
+
 #include <cmath>
 #include <numeric>
 
@@ -37,9 +39,10 @@ struct OedResult {
 };
 
 // Oedometric loading: sigma_z servo-ramped from the confinement to 10 MPa, lateral walls fixed.
-OedResult oedometric(ModelMode mode, int threads, uint64_t ramp = 40000, double sigma_lim0 = 6e8) {
+OedResult oedometric(ModelMode mode, int threads, uint64_t ramp = 40000, double sigma_lim0 = 6e8, int sort_interval = 20) {
   OedResult r{confined()};
   r.sim.prm.mode = mode;
+  r.sim.prm.sort_interval = sort_interval;
   r.sim.set_threads(threads);
   CrushParams prm = oedometric_params();
   prm.sigma_lim0 = sigma_lim0;
@@ -241,4 +244,27 @@ TEST(CrushRun, CheckIntervalAndBreakCap) {
   sim.step();
   ASSERT_EQ(cm.total_events(), 3u);
   for (size_t k = 0; k < 3; ++k) EXPECT_EQ(cm.events()[k].id, top[k]);
+}
+
+// The spatial sort (every neighbour build here, never in the other run) moves grains in memory while grains
+// are added by crushing; every sum is in id order, so the two runs must be bit-identical grain by grain.
+TEST(CrushRun, SpatialSortChangesNothing) {
+  const OedResult a = oedometric(ModelMode::Reference, 2, 20000, 6e8, 0);
+  const OedResult b = oedometric(ModelMode::Reference, 2, 20000, 6e8, 1);
+  ASSERT_GT(a.total, 0u);
+  ASSERT_EQ(a.total, b.total);
+  for (size_t e = 0; e < a.events.size(); ++e) EXPECT_EQ(a.events[e].id, b.events[e].id);
+  ASSERT_EQ(a.sim.p.size(), b.sim.p.size());
+  std::map<uint64_t, size_t> ib;
+  for (size_t k = 0; k < b.sim.p.size(); ++k) ib[b.sim.p.id[k]] = k;
+  size_t moved = 0, differ = 0;
+  for (size_t k = 0; k < a.sim.p.size(); ++k) {
+    const size_t j = ib.at(a.sim.p.id[k]);
+    moved += j != k;
+    differ += a.sim.p.x[k] != b.sim.p.x[j] || a.sim.p.w[k] != b.sim.p.w[j];
+  }
+  EXPECT_GT(moved, 0u) << "the sort did not reorder anything: the test tests nothing";
+  EXPECT_EQ(differ, 0u);
+  EXPECT_EQ(a.sim.wall_pos, b.sim.wall_pos);
+  EXPECT_EQ(a.sim.wall_force, b.sim.wall_force);
 }

@@ -36,8 +36,11 @@ TEST(Invariance, PermutingMemoryOrderChangesNothing) {
     a.step();
     b.step();
   }
+  // Compared by id (the solver's spatial sort may move grains in memory in either run).
+  std::vector<size_t> where(n + 1000, SIZE_MAX);
+  for (size_t k = 0; k < n; ++k) where.at(b.p.id[k]) = k;
   for (size_t k = 0; k < n; ++k) {
-    const size_t kb = n - 1 - k;
+    const size_t kb = where.at(a.p.id[k]);
     ASSERT_EQ(a.p.id[k], b.p.id[kb]);
     for (int c = 0; c < 3; ++c) {
       EXPECT_EQ(a.p.x[k][c], b.p.x[kb][c]);  // bit-identical: summation order is fixed by ids
