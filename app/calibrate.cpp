@@ -115,7 +115,7 @@ int run_calibrate(const JobConfig& c0, double target_events, double lo, double h
   const auto pts = run_oedometer(sim, &crush, c, c.output, &path);
   path.write(c.output + "/oedometer_path");
   fmt::print("{:<8}{}   wall-clock\n", "", Table2Row::header());
-  for (const auto& p : pts) fmt::print("{:<8}{}   {:.0f} s\n", c.specimen.preset, p.row.format(), p.wall_clock_s);
+  for (const auto& p : pts) fmt::print("{:<8}{}   {:.0f} s\n", specimen_label(c, p.row.n0), p.row.format(), p.wall_clock_s);
   return 0;
 }
 

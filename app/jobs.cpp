@@ -52,6 +52,13 @@ void Progress::report(const Simulation&, const State& s, double target) {
              s.porosity, s.coordination, s.particles, el, eta);
 }
 
+std::string specimen_label(const JobConfig& c, uint64_t n0) {
+  if (c.checkpoint.empty()) return c.specimen.preset;
+  for (const char* p : {"tiny", "small", "mid", "large"})
+    if (preset_grains(p) == n0) return p;
+  return "custom";
+}
+
 Simulation prepare_specimen(const JobConfig& c, HistoryWriter* hist) {
   Simulation sim;
   auto mass_floor = [&]() {
@@ -229,7 +236,7 @@ int run_job(const JobConfig& c) {
     hist.write();
     if (crush) write_crush_events(*crush, c.output + "/crushing_events");
     fmt::print("{:<8}{}   wall-clock\n", "", Table2Row::header());
-    for (const auto& p : pts) fmt::print("{:<8}{}   {:.0f} s\n", c.specimen.preset, p.row.format(), p.wall_clock_s);
+    for (const auto& p : pts) fmt::print("{:<8}{}   {:.0f} s\n", specimen_label(c, p.row.n0), p.row.format(), p.wall_clock_s);
     if (c.kind == "oedometer") {
       summary(sim);
       fmt::print("wrote {}/point_*.h5, oedometer_path.csv/.h5, crushing_events.csv, history.csv\n", c.output);

@@ -22,6 +22,8 @@ struct Progress {
 Simulation prepare_specimen(const JobConfig& c, class HistoryWriter* hist);
 
 int run_job(const JobConfig& c);
+// The Table-2 row label: the preset, or for a job started from a checkpoint the preset whose N0 it has.
+std::string specimen_label(const JobConfig& c, uint64_t n0);
 int run_calibrate(const JobConfig& c, double target_events, double lo, double hi, int max_iter);
 int run_campaign_command(const std::string& file, int threads, long max_tasks, bool gather);
 int run_table2(const std::vector<std::string>& checkpoints);

@@ -166,7 +166,7 @@ Campaign parse_campaign(const std::string& text, const std::string& source) {
       if (!pn->is_table()) r.fail(pre + "prepare", "expected a table");
       const toml::table& p = *pn->as_table();
       const std::string pp = pre + "prepare.";
-      r.known(p, pp, {"grains", "pressure", "seed", "friction", "hold_steps"});
+      r.known(p, pp, {"grains", "pressure", "seed", "friction", "hold_steps", "eta", "p_stop", "ig_stop", "dp_fraction"});
       StatePreparation q;
       q.grains = r.count(p, pp, "grains", q.grains, 2);
       q.pressure = r.positive(p, pp, "pressure", q.pressure);
@@ -174,6 +174,17 @@ Campaign parse_campaign(const std::string& text, const std::string& source) {
       q.friction = r.num(p, pp, "friction", q.friction);
       if (q.friction < 0) r.fail(pp + "friction", "must be >= 0");
       q.hold_steps = r.count(p, pp, "hold_steps", q.hold_steps, 0);
+      if (p.get("eta") || p.get("p_stop") || p.get("ig_stop") || p.get("dp_fraction")) {
+        RadialPathSpec rp;
+        rp.eta = r.num(p, pp, "eta", rp.eta);
+        if (!(rp.eta >= 0 && rp.eta < 3)) r.fail(pp + "eta", "must be in [0, 3)");
+        if (p.get("p_stop")) rp.p_stop = r.positive(p, pp, "p_stop", 1.0);
+        if (p.get("ig_stop")) rp.ig_stop = r.positive(p, pp, "ig_stop", 1.0);
+        if (!(rp.p_stop > 0) && !(rp.ig_stop > 0)) r.fail(pp + "eta", "a radial path needs p_stop or ig_stop");
+        rp.dp_fraction = r.positive(p, pp, "dp_fraction", rp.dp_fraction);
+        if (rp.dp_fraction > 1) r.fail(pp + "dp_fraction", "must be <= 1");
+        q.radial = rp;
+      }
       s.prepare = q;
     }
     c.states.push_back(s);
@@ -406,9 +417,22 @@ void prepare_states(const Campaign& c) {
     Stage hold = isotropic_stage(q.pressure, -1, q.hold_steps);
     hold.min_steps = q.hold_steps;
     sim.run_stage(hold);
+    std::vector<std::pair<std::string, std::vector<double>>> extra;
+    if (q.radial) {
+      std::optional<CrushModel> crush;
+      if (c.crushing) {
+        crush.emplace(c.crush);
+        sim.hook = &*crush;
+      }
+      const RadialPathResult rr = run_radial_path(sim, crush ? &*crush : nullptr, *q.radial);
+      sim.hook = nullptr;
+      fmt::print(stderr, "[campaign] state {}: radial path eta {} -> p {:.4g} Pa, q/p {:.3f}, I_G {:.4f} ({}, {} increments)\n",
+                 s.name, q.radial->eta, rr.p, rr.q / rr.p, rr.grading_index, rr.reason, rr.increments);
+      if (crush) extra.push_back({"crushing", crush->save()});
+    }
     std::error_code ec;
     fs::create_directories(fs::path(s.checkpoint).parent_path(), ec);
-    write_checkpoint(sim, s.checkpoint, {{"command", "campaign " + c.source + ": prepare state " + s.name}});
+    write_checkpoint(sim, s.checkpoint, {{"command", "campaign " + c.source + ": prepare state " + s.name}}, extra);
     fmt::print(stderr, "[campaign] prepared state {} -> {}\n", s.name, s.checkpoint);
   }
 }

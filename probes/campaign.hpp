@@ -10,18 +10,21 @@
 #include <vector>
 
 #include "probes/methods.hpp"
+#include "probes/paths.hpp"
 #include "probes/results_table.hpp"
 
 namespace cp {
 
 // Optional preparation of a state that has no checkpoint yet: isotropic compaction of a generated specimen
-// (frictionless), then a hold with friction (as cp::testing::confined_specimen).
+// (frictionless), then a hold with friction (as cp::testing::confined_specimen), then optionally a radial
+// path at eta = q/p to an I_G level or a mean stress (paper §5, Table 4), crushing with [crushing].
 struct StatePreparation {
   size_t grains = 300;
   double pressure = 1e6;
   uint64_t seed = 7;
   double friction = 0.35;
   uint64_t hold_steps = 2000;
+  std::optional<RadialPathSpec> radial;  // keys eta, p_stop, ig_stop, dp_fraction
 };
 
 struct CampaignState {

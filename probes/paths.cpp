@@ -2,6 +2,7 @@
 
 #include <fmt/core.h>
 
+#include <algorithm>
 #include <chrono>
 
 #include "solver/io/checkpoint.hpp"
@@ -90,6 +91,55 @@ std::vector<OedometerPoint> run_oedometer(Simulation& sim, CrushModel* crush, co
     path->attrs["density_scale"] = fmt::format("{}", sim.prm.density_scale);
   }
   return pts;
+}
+
+void RadialPathSpec::validate() const {
+  if (!(eta >= 0 && eta < 3)) throw InputError("radial path: eta must be in [0, 3) (sigma_x = p (1 - eta/3) > 0)");
+  if (!(p_stop > 0) && !(ig_stop > 0)) throw InputError("radial path: needs p_stop > 0 or ig_stop > 0");
+  if (!(dp_fraction > 0 && dp_fraction <= 1)) throw InputError("radial path: dp_fraction must be in (0, 1]");
+}
+
+RadialPathResult run_radial_path(Simulation& sim, const CrushModel* crush, const RadialPathSpec& spec, const GradingParams& gp,
+                                 const std::function<void(const RadialPathResult&)>& progress) {
+  spec.validate();
+  RadialPathResult r;
+  auto ig_now = [&] { return grading_index(sim, crush ? crush->mass_lost() : 0.0, gp); };
+  double p = sim.measure().mean_stress();
+  for (r.increments = 0; r.increments < spec.max_increments;) {
+    double pn = p * (1 + spec.dp_fraction);
+    if (spec.p_stop > 0) pn = std::min(pn, spec.p_stop);
+    Stage st;
+    st.name = "radial";
+    const double sz = pn * (1 + 2 * spec.eta / 3), sr = pn * (1 - spec.eta / 3);
+    for (int a = 0; a < 3; ++a) {
+      st.axis[a].mode = AxisControl::Mode::Stress;
+      st.axis[a].target = a == 2 ? sz : sr;
+    }
+    st.ramp_steps = spec.ramp_steps;
+    st.max_steps = spec.ramp_steps + spec.max_hold_steps;
+    st.ufr_tol = spec.ufr_tol;
+    st.stress_tol = spec.stress_tol;
+    sim.run_stage(st);
+    ++r.increments;
+    const State s = sim.measure();
+    p = s.mean_stress();
+    r.p = p;
+    r.q = s.stress[2] - 0.5 * (s.stress[0] + s.stress[1]);
+    r.grading_index = ig_now();
+    if (progress) progress(r);
+    if (spec.ig_stop > 0 && r.grading_index >= spec.ig_stop) {
+      r.reached = true;
+      r.reason = "I_G reached";
+      break;
+    }
+    if (spec.p_stop > 0 && pn >= spec.p_stop) {
+      r.reached = true;
+      r.reason = "p reached";
+      break;
+    }
+  }
+  if (!r.reached) r.reason = "max_increments reached";
+  return r;
 }
 
 }  // namespace cp

@@ -1,5 +1,6 @@
 // Loading paths that take a confined specimen to the initial states of the probes: the oedometric path
-// A–B–C of the paper (§4.2, Fig. 5b, Table 2), with a checkpoint at each point.
+// A–B–C of the paper (§4.2, Fig. 5b, Table 2), with a checkpoint at each point, and the radial stress paths
+// at constant eta = q/p of §5 (Fig. 16, Table 4), stopped at a grading index I_G or at a mean stress p.
 #pragma once
 #include <functional>
 #include <string>
@@ -35,5 +36,30 @@ struct OedometerPoint {
 // "crushing") and returns one row per point. `path` collects (sz, sx, sy, porosity, events, I_G, N) rows.
 std::vector<OedometerPoint> run_oedometer(Simulation& sim, CrushModel* crush, const JobConfig& c, const std::string& out,
                                           ResultsTable* path, const std::function<void(const Simulation&, const State&)>& progress = {});
+
+// Radial path in the triaxial plane (paper §5, Fig. 16a): sigma_z = p (1 + 2 eta/3), sigma_x = sigma_y =
+// p (1 - eta/3), raised in servo-controlled increments of dp = dp_fraction p, each ramped and then held to
+// equilibrium; after each increment I_G (paper eq 11, grading.hpp) is evaluated. Stops at the first increment
+// with I_G >= ig_stop (if > 0) or when p reaches p_stop (if > 0; the last increment ends exactly there).
+struct RadialPathSpec {
+  double eta = 0;
+  double p_stop = 0;
+  double ig_stop = 0;
+  double dp_fraction = 0.05;
+  uint64_t ramp_steps = 3000;
+  uint64_t max_hold_steps = 40000;
+  double ufr_tol = 5e-3;
+  double stress_tol = 0.01;
+  size_t max_increments = 400;
+  void validate() const;  // throws InputError: eta in [0, 3), some stop > 0, dp_fraction in (0, 1]
+};
+struct RadialPathResult {
+  double p = 0, q = 0, grading_index = 0;
+  size_t increments = 0;
+  bool reached = false;   // a stop criterion was met (else max_increments)
+  std::string reason;
+};
+RadialPathResult run_radial_path(Simulation& sim, const CrushModel* crush, const RadialPathSpec& spec, const GradingParams& gp = {},
+                                 const std::function<void(const RadialPathResult&)>& progress = {});
 
 }  // namespace cp

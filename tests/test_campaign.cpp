@@ -101,6 +101,34 @@ split = ["14", "delete"]
   bad("name = \"B\"", "name = \"A\"", "state[1].name");
   bad("name = \"B\"", "name = \"B/x\"", "state[1].name");
   bad("sigma_lim0 = 1e9", "sigma = 1e9", "crushing.sigma");
+  // A state prepared by a radial path (paper Table 4): eta and a stop (I_G level or p).
+  const std::string radial = R"(checkpoint = "/abs/b.h5"
+[state.prepare]
+grains = 300
+eta = 0.75
+ig_stop = 0.75
+)";
+  std::string tr = text;
+  tr.replace(tr.find("checkpoint = \"/abs/b.h5\"\n"), std::string("checkpoint = \"/abs/b.h5\"\n").size(), radial);
+  const Campaign cr = parse_campaign(tr, "/some/dir/k.toml");
+  ASSERT_TRUE(cr.states[1].prepare && cr.states[1].prepare->radial);
+  EXPECT_EQ(cr.states[1].prepare->radial->eta, 0.75);
+  EXPECT_EQ(cr.states[1].prepare->radial->ig_stop, 0.75);
+  EXPECT_EQ(cr.states[1].prepare->radial->p_stop, 0.0);
+  auto bad_r = [&](const std::string& from, const std::string& to, const std::string& key) {
+    std::string s = tr;
+    s.replace(s.find(from), from.size(), to);
+    try {
+      parse_campaign(s, "k.toml");
+      ADD_FAILURE() << "accepted: " << to;
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find("key '" + key + "'"), std::string::npos) << e.what();
+    }
+  };
+  bad_r("eta = 0.75", "eta = 3.5", "state[1].prepare.eta");
+  bad_r("ig_stop = 0.75", "ig_stop = -1", "state[1].prepare.ig_stop");
+  bad_r("ig_stop = 0.75", "igstop = 0.75", "state[1].prepare.igstop");
+  bad_r("ig_stop = 0.75", "dp_fraction = 0.1", "state[1].prepare.eta");  // no stop criterion
 }
 
 TEST(Campaign, ResumesBitIdenticallyWithoutRecomputing) {
@@ -161,4 +189,16 @@ TEST(Campaign, ResumesBitIdenticallyWithoutRecomputing) {
               col("de_z_pure")[0], col("eq15_error")[0], col("events_ref")[0]);
   fs::remove_all(fs::path(full.source).parent_path());
   fs::remove_all(fs::path(part.source).parent_path());
+}
+
+// Every campaign file shipped in probes/campaigns/ parses and expands (a typo there would fail only hours in).
+TEST(Campaign, ShippedCampaignFilesParse) {
+  size_t n = 0;
+  for (const auto& e : fs::directory_iterator(std::string(CRUSHPROBE_SOURCE_DIR) + "/probes/campaigns")) {
+    if (e.path().extension() != ".toml") continue;
+    const Campaign c = load_campaign(e.path().string());
+    EXPECT_GT(c.tasks().size(), 0u) << e.path();
+    ++n;
+  }
+  EXPECT_GE(n, 2u);
 }

@@ -38,3 +38,45 @@ TEST(Oedometer, PathReachesPointsWithFixedLateralWallsAndCrushes) {
   EXPECT_FALSE(path.cols.empty());
   std::filesystem::remove_all(dir);
 }
+
+// Paper §5 (Fig. 16a): a radial path holds eta = q/p and ends at p_stop (servo tolerance 1 % per axis).
+TEST(RadialPath, HoldsEtaAndStopsAtMeanStress) {
+  Simulation sim = cp::testing::confined_specimen(300, 1e6, 42);
+  RadialPathSpec rp;
+  rp.eta = 0.75;
+  rp.p_stop = 1.6e6;
+  rp.dp_fraction = 0.1;
+  const RadialPathResult r = run_radial_path(sim, nullptr, rp);
+  EXPECT_TRUE(r.reached) << r.reason;
+  EXPECT_EQ(r.reason, "p reached");
+  EXPECT_NEAR(r.p, 1.6e6, 0.01 * 1.6e6);
+  EXPECT_NEAR(r.q / r.p, 0.75, 0.02);  // 1 % on each axis stress -> at most ~0.02 on q/p at eta 0.75
+  const State s = sim.measure();
+  EXPECT_NEAR(s.stress[0], s.stress[1], 0.02 * s.stress[0]);  // lateral walls equal (axisymmetric)
+  EXPECT_GE(r.increments, 5u);  // ln(1.6) / ln(1.1) = 4.9 increments
+}
+
+// With crushing, the path stops at the first increment whose grading index reaches ig_stop (Table 4 levels).
+TEST(RadialPath, StopsAtGradingIndexWithCrushing) {
+  Simulation sim = cp::testing::confined_specimen(300, 1e6, 43);
+  const double ig0 = grading_index(sim, 0.0);
+  CrushParams cpm;
+  cpm.sigma_lim0 = 5e8;  // first breaks near 1.3-1.5 MPa in this specimen (tests/test_probe_methods.cpp)
+  CrushModel crush(cpm);
+  sim.hook = &crush;
+  RadialPathSpec rp;
+  rp.eta = 0.0;
+  rp.ig_stop = ig0 + 2e-3;
+  rp.p_stop = 20e6;  // cap: must not be the reason
+  rp.dp_fraction = 0.1;
+  const RadialPathResult r = run_radial_path(sim, &crush, rp);
+  EXPECT_EQ(r.reason, "I_G reached");
+  EXPECT_GE(r.grading_index, rp.ig_stop);
+  EXPECT_GT(crush.total_events(), 0u);
+  EXPECT_LT(r.p, rp.p_stop);
+  EXPECT_NEAR(r.q / r.p, 0.0, 0.02);
+  RadialPathSpec bad = rp;
+  bad.ig_stop = 0;
+  bad.p_stop = 0;
+  EXPECT_THROW(run_radial_path(sim, &crush, bad), InputError);
+}
