@@ -232,28 +232,35 @@ void Simulation::build_neighbours() {
     std::vector<uint32_t> fill(cstart.begin(), cstart.end() - 1);
     for (size_t k = 0; k < n; ++k) cpart[fill[pc[k]]++] = (uint32_t)k;
   }
-  // Candidate search in parallel: thread t fills the partners of its block of owners; the blocks are then
-  // concatenated in order, so the list is the same for any thread count.
+  // Candidate search in parallel: thread t finds, for its block of grains, the partners with a higher id (its
+  // own pairs, sorted by partner id) and those with a lower id (the owners of its incoming pairs, sorted by
+  // owner id). The distance test is symmetric to the last bit, so both sides find the same pairs; the lists
+  // are the same for any thread count.
   std::vector<uint32_t> old_start, old_j;
   std::vector<Vec3> old_shear;
   old_start.swap(pstart_);
   old_j.swap(pj_);
   old_shear.swap(pshear_);
   pstart_.assign(n + 1, 0);
+  instart_.assign(n + 1, 0);
 #ifdef _OPENMP
-  std::vector<std::vector<uint32_t>> part(std::max(1, omp_get_max_threads()));  // >= the region's team size
+  const size_t maxt = (size_t)std::max(1, omp_get_max_threads());  // >= the region's team size
 #else
-  std::vector<std::vector<uint32_t>> part(1);
+  const size_t maxt = 1;
 #endif
+  std::vector<std::vector<uint32_t>> own(maxt), inc(maxt);
+  size_t np = 0;
 #pragma omp parallel
   {
     const int t = thread_id(), nt = thread_count();
     size_t i0, i1;
     block_of(n, t, nt, i0, i1);
-    std::vector<uint32_t>& out = part[t];
-    std::vector<std::pair<uint64_t, uint32_t>> cand;
+    std::vector<uint32_t>& out = own[t];
+    std::vector<uint32_t>& in = inc[t];
+    std::vector<std::pair<uint64_t, uint32_t>> hi, lo_;
     for (size_t i = i0; i < i1; ++i) {
-      cand.clear();
+      hi.clear();
+      lo_.clear();
       const int cx = cidx(p.x[i], 0), cy = cidx(p.x[i], 1), cz = cidx(p.x[i], 2);
       for (int dz = -1; dz <= 1; ++dz) {
         const int z = cz + dz;
@@ -267,34 +274,48 @@ void Simulation::build_neighbours() {
             const size_t c = (size_t)x + nc[0] * ((size_t)y + nc[1] * (size_t)z);
             for (uint32_t e = cstart[c]; e < cstart[c + 1]; ++e) {
               const uint32_t j = cpart[e];
-              if (p.id[j] <= p.id[i]) continue;
+              if (j == i) continue;
               const double rc = p.r[i] + p.r[j] + skin_;
-              if ((p.x[i] - p.x[j]).squaredNorm() < rc * rc) cand.emplace_back(p.id[j], j);
+              if ((p.x[i] - p.x[j]).squaredNorm() < rc * rc) (p.id[j] > p.id[i] ? hi : lo_).emplace_back(p.id[j], j);
             }
           }
         }
       }
-      std::sort(cand.begin(), cand.end());
-      for (auto& c : cand) out.push_back(c.second);
-      pstart_[i + 1] = (uint32_t)cand.size();
+      std::sort(hi.begin(), hi.end());
+      std::sort(lo_.begin(), lo_.end());
+      for (auto& c : hi) out.push_back(c.second);
+      for (auto& c : lo_) in.push_back(c.second);
+      pstart_[i + 1] = (uint32_t)hi.size();
+      instart_[i + 1] = (uint32_t)lo_.size();
     }
-  }
-  std::partial_sum(pstart_.begin(), pstart_.end(), pstart_.begin());
-  const size_t np = pstart_[n];
-  pj_.resize(np);
-  pi_.resize(np);
-  {
-    size_t o = 0;
-    for (auto& v : part) {
-      std::copy(v.begin(), v.end(), pj_.begin() + o);
-      o += v.size();
+#pragma omp barrier
+#pragma omp single
+    {
+      std::partial_sum(pstart_.begin(), pstart_.end(), pstart_.begin());
+      std::partial_sum(instart_.begin(), instart_.end(), instart_.begin());
+      np = pstart_[n];
+      pj_.resize(np);
+      pi_.resize(np);
+      inpair_.resize(np);
+      pshear_.assign(np, Vec3::Zero());
+      pout_.assign(np, PairOut{Vec3::Zero(), Vec3::Zero()});
+      pover_.assign(np, 0.0);
+      pslide_.assign(np, 0);
     }
+    // (implicit barrier) copy this block's lists into place
+    std::copy(out.begin(), out.end(), pj_.begin() + pstart_[i0]);
+    for (size_t i = i0; i < i1; ++i) std::fill(pi_.begin() + pstart_[i], pi_.begin() + pstart_[i + 1], (uint32_t)i);
+    std::copy(in.begin(), in.end(), inpair_.begin() + instart_[i0]);  // owner indices for now
+#pragma omp barrier
+    // Owner index -> pair index: this grain's position in the owner's list (sorted by partner id).
+    for (size_t i = i0; i < i1; ++i)
+      for (uint32_t e = instart_[i]; e < instart_[i + 1]; ++e) {
+        const uint32_t j = inpair_[e];
+        const auto b0 = pj_.begin() + pstart_[j], b1 = pj_.begin() + pstart_[j + 1];
+        const auto it = std::lower_bound(b0, b1, p.id[i], [&](uint32_t q, uint64_t id) { return p.id[q] < id; });
+        inpair_[e] = (uint32_t)(it - pj_.begin());
+      }
   }
-  for (size_t i = 0; i < n; ++i) std::fill(pi_.begin() + pstart_[i], pi_.begin() + pstart_[i + 1], (uint32_t)i);
-  pshear_.assign(np, Vec3::Zero());
-  pout_.assign(np, PairOut{Vec3::Zero(), Vec3::Zero()});
-  pover_.assign(np, 0.0);
-  pslide_.assign(np, 0);
   if (same_indexing) {
     transfer_histories(old_start, old_j, old_shear, true);
   } else if (!hist.empty()) {
@@ -311,22 +332,6 @@ void Simulation::build_neighbours() {
       }
     }
   }
-  // Incoming lists (see the header): filled in owner-index order, then sorted by owner id where the memory
-  // order is not the id order.
-  instart_.assign(n + 1, 0);
-  for (size_t k = 0; k < np; ++k) instart_[pj_[k] + 1]++;
-  std::partial_sum(instart_.begin(), instart_.end(), instart_.begin());
-  inpair_.assign(np, 0);
-  {
-    std::vector<uint32_t> fill(instart_.begin(), instart_.end() - 1);
-    for (size_t k = 0; k < np; ++k) inpair_[fill[pj_[k]]++] = (uint32_t)k;
-  }
-  if (!std::is_sorted(p.id.begin(), p.id.end())) {
-#pragma omp parallel for schedule(static, 256)
-    for (size_t k = 0; k < n; ++k)
-      std::sort(inpair_.begin() + instart_[k], inpair_.begin() + instart_[k + 1],
-                [&](uint32_t a, uint32_t b) { return p.id[pi_[a]] < p.id[pi_[b]]; });
-  }
   // Wall candidates: grains closer than the skin to a wall. Wall shear histories follow the grain's id.
   std::vector<size_t> old_index;  // old position of each particle's wall shear (SIZE_MAX: new grain)
   if (ws_ids != p.id) {
@@ -339,10 +344,12 @@ void Simulation::build_neighbours() {
       if (it != m.end() && it->first == p.id[k]) old_index[k] = it->second;
     }
   }
-  id_order_.resize(n);
-  std::iota(id_order_.begin(), id_order_.end(), 0u);
-  if (!std::is_sorted(p.id.begin(), p.id.end()))
-    std::sort(id_order_.begin(), id_order_.end(), [&](uint32_t a, uint32_t b) { return p.id[a] < p.id[b]; });
+  if (id_order_.size() != n || build_ids_ != p.id) {  // memory order changed since the last build
+    id_order_.resize(n);
+    std::iota(id_order_.begin(), id_order_.end(), 0u);
+    if (!std::is_sorted(p.id.begin(), p.id.end()))
+      std::sort(id_order_.begin(), id_order_.end(), [&](uint32_t a, uint32_t b) { return p.id[a] < p.id[b]; });
+  }
   wk_.clear();
   wwl_.clear();
   for (int wl = 0; wl < 6; ++wl) {
