@@ -441,7 +441,7 @@ void Simulation::forces_and_integrate(bool integrate) {
   town_.resize(n);
 #pragma omp parallel
   {
-#pragma omp for schedule(static, 256)
+#pragma omp for schedule(static)
     for (size_t k = 0; k < n; ++k) {
       Packed& q = pk_[k];
       for (int c = 0; c < 3; ++c) {
@@ -453,7 +453,7 @@ void Simulation::forces_and_integrate(bool integrate) {
       q.mat = p.mat[k];
     }
     // (implicit barrier: packed copies complete)
-#pragma omp for schedule(static, 64) nowait
+#pragma omp for schedule(static) nowait
     for (size_t i = 0; i < n; ++i) {
       const Packed& qi = pk_[i];
       const Vec3 xi(qi.x[0], qi.x[1], qi.x[2]), vi(qi.v[0], qi.v[1], qi.v[2]), wi(qi.w[0], qi.w[1], qi.w[2]);
@@ -497,7 +497,7 @@ void Simulation::forces_and_integrate(bool integrate) {
       fown_[i] = Fi;
       town_[i] = Ti;
     }
-#pragma omp for schedule(static, 64)
+#pragma omp for schedule(static)
     for (size_t c = 0; c < nw; ++c) {
       const uint32_t k = wk_[c];
       const int wl = wwl_[c], a = wl / 2;
@@ -527,7 +527,7 @@ void Simulation::forces_and_integrate(bool integrate) {
       wover_[c] = U;
     }
     // (implicit barrier: every pair and wall force is known)
-#pragma omp for schedule(static, 256) reduction(max : maxd2)
+#pragma omp for schedule(static) reduction(max : maxd2)
     for (size_t k = 0; k < n; ++k) {
       // Fixed order (see the header): incoming pairs, own pairs, gravity, walls 0..5.
       Vec3 F = Vec3::Zero(), T = Vec3::Zero();
