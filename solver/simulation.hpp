@@ -163,6 +163,24 @@ class Simulation {
     for (size_t k = 0; k < pi_.size(); ++k)
       if (pover_[k] > 0) fn(ContactView{pi_[k], pj_[k], pout_[k].f, pover_[k]});
   }
+  // The contacts of grain k alone, in a fixed order (incoming pairs by owner id, then its own pairs by
+  // partner id; ContactView.i is always the owner), and its wall contacts (walls 0..5). Lets a hook work per
+  // grain in parallel without races. Valid while contact_lists_valid().
+  bool contact_lists_valid() const { return !topology_changed_ && pstart_.size() == p.size() + 1 && wgstart_.size() == p.size() + 1; }
+  template <class F> void for_each_contact_of(size_t k, F&& fn) const {
+    for (uint32_t e = instart_[k]; e < instart_[k + 1]; ++e) {
+      const uint32_t q = inpair_[e];
+      if (pover_[q] > 0) fn(ContactView{pi_[q], pj_[q], pout_[q].f, pover_[q]});
+    }
+    for (uint32_t q = pstart_[k]; q < pstart_[k + 1]; ++q)
+      if (pover_[q] > 0) fn(ContactView{pi_[q], pj_[q], pout_[q].f, pover_[q]});
+  }
+  template <class F> void for_each_wall_contact_of(size_t k, F&& fn) const {
+    for (uint32_t e = wgstart_[k]; e < wgstart_[k + 1]; ++e) {
+      const uint32_t c = wgent_[e];
+      if (wfn_[c] > 0) fn(WallContactView{k, (int)wwl_[c], wfn_[c], wover_[c]});
+    }
+  }
   // Wall contacts of the last force evaluation: (particle index, wall, normal force, overlap).
   struct WallContactView { size_t i; int wall; double fn; double overlap; };
   template <class F> void for_each_wall_contact(F&& fn) const {

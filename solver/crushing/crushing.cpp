@@ -48,21 +48,38 @@ void CrushModel::after_step(Simulation& sim) {
     if (F >= lim && F / lim > worst[k].ratio) worst[k] = {F / lim, F, lim};
   };
   auto crushable = [&](size_t k) { return 2 * p.r[k] >= prm_.min_diameter; };
-  sim.for_each_contact([&](const Simulation::ContactView& c) {
+  // Normal force of a pair (owner c.i): the same expression from either side, so both grains see one value.
+  auto pair_test = [&](const Simulation::ContactView& c, size_t k) {
     const Vec3 nrm = (p.x[c.i] - p.x[c.j]).normalized();
     const double F = c.force.dot(nrm);
     if (!(F > 0)) return;
     const double rp = CrushCriterion::r_prime(p.r[c.i], p.r[c.j]);
     const double ep = CrushCriterion::e_prime(sim.materials[p.mat[c.i]], sim.materials[p.mat[c.j]]);
-    if (crushable(c.i)) consider(c.i, F, CrushCriterion::limit_force(p.strength[c.i], rp, ep));
-    if (crushable(c.j)) consider(c.j, F, CrushCriterion::limit_force(p.strength[c.j], rp, ep));
-  });
-  if (prm_.walls_crush) {
-    sim.for_each_wall_contact([&](const Simulation::WallContactView& c) {
-      if (!(c.fn > 0) || !crushable(c.i)) return;
-      const double ep = CrushCriterion::e_prime_wall(sim.materials[p.mat[c.i]], sim.wall_material);
-      consider(c.i, c.fn, CrushCriterion::limit_force(p.strength[c.i], p.r[c.i], ep));
+    consider(k, F, CrushCriterion::limit_force(p.strength[k], rp, ep));
+  };
+  auto wall_test = [&](const Simulation::WallContactView& c) {
+    if (!(c.fn > 0)) return;
+    const double ep = CrushCriterion::e_prime_wall(sim.materials[p.mat[c.i]], sim.wall_material);
+    consider(c.i, c.fn, CrushCriterion::limit_force(p.strength[c.i], p.r[c.i], ep));
+  };
+  if (sim.contact_lists_valid()) {
+    // Per grain in parallel: each grain tests only its own contacts (no races; a max does not depend on the
+    // order, except between exactly equal ratios, where the first in the grain's contact order wins).
+#pragma omp parallel for schedule(static)
+    for (size_t k = 0; k < n; ++k) {
+      if (!crushable(k)) continue;
+      sim.for_each_contact_of(k, [&](const Simulation::ContactView& c) { pair_test(c, k); });
+      if (prm_.walls_crush) sim.for_each_wall_contact_of(k, wall_test);
+    }
+  } else {
+    sim.for_each_contact([&](const Simulation::ContactView& c) {
+      if (crushable(c.i)) pair_test(c, c.i);
+      if (crushable(c.j)) pair_test(c, c.j);
     });
+    if (prm_.walls_crush)
+      sim.for_each_wall_contact([&](const Simulation::WallContactView& c) {
+        if (crushable(c.i)) wall_test(c);
+      });
   }
   std::vector<Candidate> cand;
   for (size_t k = 0; k < n; ++k)
