@@ -44,8 +44,12 @@ void CrushModel::after_step(Simulation& sim) {
   // Per grain: the contact with the largest F/F_lim among those at or above the limit.
   struct Worst { double ratio = 0, force = 0, limit = 0; };
   std::vector<Worst> worst(n);
+  // The largest (ratio, force, limit) in this total order: the same whatever the order of the contacts.
   auto consider = [&](size_t k, double F, double lim) {
-    if (F >= lim && F / lim > worst[k].ratio) worst[k] = {F / lim, F, lim};
+    if (!(F >= lim)) return;
+    const double r = F / lim;
+    const Worst& w = worst[k];
+    if (r > w.ratio || (r == w.ratio && (F > w.force || (F == w.force && lim > w.limit)))) worst[k] = {r, F, lim};
   };
   auto crushable = [&](size_t k) { return 2 * p.r[k] >= prm_.min_diameter; };
   // Normal force of a pair (owner c.i): the same expression from either side, so both grains see one value.
@@ -62,9 +66,9 @@ void CrushModel::after_step(Simulation& sim) {
     const double ep = CrushCriterion::e_prime_wall(sim.materials[p.mat[c.i]], sim.wall_material);
     consider(c.i, c.fn, CrushCriterion::limit_force(p.strength[c.i], p.r[c.i], ep));
   };
-  if (sim.contact_lists_valid()) {
-    // Per grain in parallel: each grain tests only its own contacts (no races; a max does not depend on the
-    // order, except between exactly equal ratios, where the first in the grain's contact order wins).
+  if (sim.prm.threads > 1 && sim.contact_lists_valid()) {
+    // Per grain in parallel: each grain tests only its own contacts (no races; each contact is evaluated from
+    // both sides, so this pays only with threads). One thread (e.g. concurrent probes): one pass over contacts.
 #pragma omp parallel for schedule(static)
     for (size_t k = 0; k < n; ++k) {
       if (!crushable(k)) continue;
