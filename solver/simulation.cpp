@@ -317,7 +317,7 @@ void Simulation::build_neighbours() {
       }
   }
   if (same_indexing) {
-    transfer_histories(old_start, old_j, old_shear, true);
+    transfer_histories(old_start, old_j, old_shear);
   } else if (!hist.empty()) {
     // Transfer by id: hist is sorted by (id_lo, id_hi); owner lists are sorted by partner id.
 #pragma omp parallel for schedule(static, 256)
@@ -396,7 +396,7 @@ void Simulation::build_neighbours() {
 
 // Same particles at the same indices: merge each owner's old and new partner lists (both sorted by partner id).
 void Simulation::transfer_histories(const std::vector<uint32_t>& old_start, const std::vector<uint32_t>& old_j,
-                                    const std::vector<Vec3>& old_shear, bool) {
+                                    const std::vector<Vec3>& old_shear) {
   const size_t n = p.size();
   if (old_start.size() != n + 1) return;
 #pragma omp parallel for schedule(static, 256)

@@ -199,7 +199,7 @@ class Simulation {
   void build_neighbours();
   void spatial_sort();
   void transfer_histories(const std::vector<uint32_t>& old_start, const std::vector<uint32_t>& old_j,
-                          const std::vector<Vec3>& old_shear, bool same_indexing);
+                          const std::vector<Vec3>& old_shear);
   // One force evaluation (pairs, walls, gather) and, if integrate, the damped leapfrog update of the grains,
   // in a single OpenMP parallel region (one fork and two barriers per step).
   void forces_and_integrate(bool integrate);

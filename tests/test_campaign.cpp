@@ -85,8 +85,9 @@ split = ["14", "delete"]
   EXPECT_EQ(t.back().key, "B/damping0.3_splitdelete/a01/pure");
   EXPECT_EQ(t[3].alpha_deg, 180.0);
   EXPECT_EQ(c.result_path(t[0]), "/some/dir/k_out/results/A__damping0.6_split14__a00__ref.csv");
-  auto bad = [&](const std::string& from, const std::string& to, const std::string& key) {
-    std::string s = text;
+  // `base` with `from` replaced by `to` must be rejected with an error naming `key`.
+  auto rejects = [](const std::string& base, const std::string& from, const std::string& to, const std::string& key) {
+    std::string s = base;
     s.replace(s.find(from), from.size(), to);
     try {
       parse_campaign(s, "k.toml");
@@ -95,6 +96,7 @@ split = ["14", "delete"]
       EXPECT_NE(std::string(e.what()).find("key '" + key + "'"), std::string::npos) << e.what();
     }
   };
+  auto bad = [&](const std::string& from, const std::string& to, const std::string& key) { rejects(text, from, to, key); };
   bad("directions = 2", "directoins = 2", "probe.directoins");
   bad("\"pure_crushing\"", "\"pure\"", "probe.models");
   bad("[0.6, 0.3]", "[0.6, 1.5]", "study.damping");
@@ -115,16 +117,7 @@ ig_stop = 0.75
   EXPECT_EQ(cr.states[1].prepare->radial->eta, 0.75);
   EXPECT_EQ(cr.states[1].prepare->radial->ig_stop, 0.75);
   EXPECT_EQ(cr.states[1].prepare->radial->p_stop, 0.0);
-  auto bad_r = [&](const std::string& from, const std::string& to, const std::string& key) {
-    std::string s = tr;
-    s.replace(s.find(from), from.size(), to);
-    try {
-      parse_campaign(s, "k.toml");
-      ADD_FAILURE() << "accepted: " << to;
-    } catch (const InputError& e) {
-      EXPECT_NE(std::string(e.what()).find("key '" + key + "'"), std::string::npos) << e.what();
-    }
-  };
+  auto bad_r = [&](const std::string& from, const std::string& to, const std::string& key) { rejects(tr, from, to, key); };
   bad_r("eta = 0.75", "eta = 3.5", "state[1].prepare.eta");
   bad_r("ig_stop = 0.75", "ig_stop = -1", "state[1].prepare.ig_stop");
   bad_r("ig_stop = 0.75", "igstop = 0.75", "state[1].prepare.igstop");
