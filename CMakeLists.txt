@@ -13,7 +13,10 @@ if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE Release)
 endif()
 # No -ffast-math: results must be bit-identical and reproducible; contraction off for the same reason.
-set(CMAKE_CXX_FLAGS_RELEASE "-O3 -march=x86-64-v2 -ffp-contract=off")
+# -fno-math-errno and -fno-trapping-math change no value (sqrt need not set errno; FP exceptions are never
+# trapped) but let the pair loop be vectorised: it computes both sides of its selects. The hot loop is cloned
+# for AVX-512 and AVX2 at run time (target_clones), so the portable baseline stays x86-64-v2.
+set(CMAKE_CXX_FLAGS_RELEASE "-O3 -march=x86-64-v2 -ffp-contract=off -fno-math-errno -fno-trapping-math")
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(HDF5 REQUIRED COMPONENTS C)

@@ -1,7 +1,7 @@
 // crushprobe_lammps_compare: the crushprobe half of bench/lammps_compare.sh. Packs a 4913-grain specimen to
 // ~3 MPa (density-scaled for speed), writes it as a LAMMPS data file (real masses), then times crushprobe on
 // it with static walls, no damping, dt = 2e-8 s, the given skin and steps, on 1 and 2 threads.
-// Usage: crushprobe_lammps_compare <data file> <steps> <skin> [threads...] (default 1 2);
+// Usage: crushprobe_lammps_compare <data file> <steps> <skin> [threads[:isa]...] (default 1 2);
 // prints "crushprobe <threads> <particle-steps/s>" (wall clock) and, on stderr, the CPU-time rate as well.
 #include <chrono>
 #include <ctime>
@@ -43,17 +43,32 @@ int main(int argc, char** argv) {
   s.dt = 2e-8;
   s.init();
   cp::write_lammps_data(s, data);
-  std::vector<int> tlist;
-  for (int a = 4; a < argc; ++a) tlist.push_back(std::stoi(argv[a]));
-  if (tlist.empty()) tlist = {1, 2};
+  // Each run: "<threads>" (the CPU's fastest pair kernel) or "<threads>:<isa>" (baseline, avx2, avx512).
+  struct Run { int threads; std::string isa; };
+  std::vector<Run> tlist;
+  for (int a = 4; a < argc; ++a) {
+    const std::string arg = argv[a];
+    const size_t colon = arg.find(':');
+    tlist.push_back({std::stoi(arg.substr(0, colon)), colon == std::string::npos ? "" : arg.substr(colon + 1)});
+  }
+  if (tlist.empty()) tlist = {{1, ""}, {2, ""}};
   auto cpu_now = [] {
     timespec ts;
     clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
     return ts.tv_sec + 1e-9 * ts.tv_nsec;
   };
-  for (int threads : tlist) {
+  for (const Run& run : tlist) {
+    const int threads = run.threads;
     cp::Simulation t = s;
     t.set_threads(threads);
+    std::string label = "crushprobe";
+    if (!run.isa.empty()) {
+      const cp::KernelIsa isa = run.isa == "avx512" ? cp::KernelIsa::Avx512
+                                : run.isa == "avx2" ? cp::KernelIsa::Avx2 : cp::KernelIsa::Baseline;
+      if (!cp::kernel_isa_supported(isa)) continue;
+      t.set_kernel_isa(isa);
+      label += "_" + std::string(cp::to_string(isa));
+    }
     t.step();  // neighbour build outside the timing, as LAMMPS setup
     const uint64_t rb0 = t.rebuilds();
     const auto t0 = std::chrono::steady_clock::now();
@@ -61,9 +76,9 @@ int main(int argc, char** argv) {
     for (long k = 0; k < steps; ++k) t.step();
     const double sec = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     const double cpu = cpu_now() - c0;
-    std::printf("crushprobe %d %.4g\n", threads, double(t.p.size()) * steps / sec);
-    std::fprintf(stderr, "crushprobe %d threads: %llu neighbour rebuilds in %ld steps, %zu pairs; %.4g particle-steps per CPU-second\n",
-                 threads, (unsigned long long)(t.rebuilds() - rb0), steps, t.neighbour_pairs(), double(t.p.size()) * steps / cpu);
+    std::printf("%s %d %.4g\n", label.c_str(), threads, double(t.p.size()) * steps / sec);
+    std::fprintf(stderr, "%s %d threads (%s kernel): %llu neighbour rebuilds in %ld steps, %zu pairs; %.4g particle-steps per CPU-second\n",
+                 label.c_str(), threads, cp::to_string(t.kernel_isa()), (unsigned long long)(t.rebuilds() - rb0), steps, t.neighbour_pairs(), double(t.p.size()) * steps / cpu);
   }
   return 0;
 }

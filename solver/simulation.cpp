@@ -26,6 +26,35 @@ ModelMode model_mode_from_string(const std::string& s) {
   throw InputError("model must be one of reference, noncrushable, elastic (got '" + s + "')");
 }
 
+bool kernel_isa_supported(KernelIsa isa) {
+  __builtin_cpu_init();
+  switch (isa) {
+    case KernelIsa::Avx512: return __builtin_cpu_supports("avx512f");
+    case KernelIsa::Avx2: return __builtin_cpu_supports("avx2");
+    default: return true;
+  }
+}
+
+KernelIsa best_kernel_isa() {
+  if (kernel_isa_supported(KernelIsa::Avx512)) return KernelIsa::Avx512;
+  if (kernel_isa_supported(KernelIsa::Avx2)) return KernelIsa::Avx2;
+  return KernelIsa::Baseline;
+}
+
+const char* to_string(KernelIsa isa) {
+  switch (isa) {
+    case KernelIsa::Avx512: return "avx512";
+    case KernelIsa::Avx2: return "avx2";
+    case KernelIsa::Baseline: return "baseline";
+  }
+  return "?";
+}
+
+void Simulation::set_kernel_isa(KernelIsa isa) {
+  if (!kernel_isa_supported(isa)) throw InputError(std::string("pair kernel ") + to_string(isa) + " not supported by this CPU");
+  kernel_isa_ = isa;
+}
+
 void Simulation::set_threads(int n) {
   prm.threads = std::max(1, n);
 #ifdef _OPENMP
@@ -298,8 +327,7 @@ void Simulation::build_neighbours() {
       pi_.resize(np);
       inpair_.resize(np);
       pshear_.assign(np, Vec3::Zero());
-      pout_.assign(np, PairOut{Vec3::Zero(), Vec3::Zero()});
-      pover_.assign(np, 0.0);
+      pout_.assign(np, PairOut{});
       pslide_.assign(np, 0);
     }
     // (implicit barrier) copy this block's lists into place
@@ -413,6 +441,90 @@ void Simulation::transfer_histories(const std::vector<uint32_t>& old_start, cons
 
 static inline double sgn(double v) { return (v > 0) - (v < 0); }
 
+namespace {
+// The pair loop, flat over pairs [k0, k1) so that it vectorises across contacts (gathers of the two grains'
+// packed records; paper eqs 3-4 through HertzMindlin::lanes). Per pair it stores the new shear, and for the
+// gathers the force on the owner, n x s and the overlap; non-contacts store zeros. Cloned per instruction
+// set: lane arithmetic is IEEE and contraction is off, so every clone gives the same bits.
+struct KernelArgs {
+  const uint32_t* pi;
+  const uint32_t* pj;
+  const double* rec;  // per grain: x[3], r, v[3], w[3]
+  const int32_t* mat;
+  const HertzMindlin::Params* pp;
+  size_t nm;
+  double dt;
+  double* shear;      // 3 per pair
+  double* out;        // 8 per pair: f[3], n x s[3], U, 0
+  unsigned char* slide;
+};
+
+[[gnu::always_inline]] inline void pair_kernel_body(const KernelArgs& A, size_t k0, size_t k1) {
+  const uint32_t* __restrict pi = A.pi;
+  const uint32_t* __restrict pj = A.pj;
+  const double* __restrict rec = A.rec;
+  const int32_t* __restrict mat = A.mat;
+  const double* __restrict pp = &A.pp->Estar;  // Params = {Estar, Gstar, mu}
+  double* __restrict shear = A.shear;
+  double* __restrict out = A.out;
+  unsigned char* __restrict slide = A.slide;
+  const uint32_t nm = (uint32_t)A.nm, kRec = (uint32_t)Simulation::kRec;
+  const double dt = A.dt;
+#pragma GCC ivdep
+  for (size_t k = k0; k < k1; ++k) {
+    // 32-bit element offsets: the form the vectoriser turns into gathers (pointer arithmetic it does not).
+    const uint32_t bi = pi[k] * kRec, bj = pj[k] * kRec;
+    const double d[3] = {rec[bi] - rec[bj], rec[bi + 1] - rec[bj + 1], rec[bi + 2] - rec[bj + 2]};
+    const double ri = rec[bi + 3], rj = rec[bj + 3];
+    const double rs = ri + rj;
+    const double d2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+    const bool in = d2 < rs * rs;
+    const double dist = std::sqrt(d2);
+    const double inv = 1.0 / dist;
+    const double n[3] = {d[0] * inv, d[1] * inv, d[2] * inv};
+    const double U = in ? rs - dist : 0.0;  // 0 keeps the (discarded) lanes of non-contacts finite
+    const double Rstar = ri * rj / rs;
+    const double li = ri - 0.5 * U, lj = rj - 0.5 * U;  // branch lengths to the contact point
+    double c[3];  // li wi + lj wj
+    for (int a = 0; a < 3; ++a) c[a] = li * rec[bi + 7 + a] + lj * rec[bj + 7 + a];
+    const double cxn[3] = {c[1] * n[2] - c[2] * n[1], c[2] * n[0] - c[0] * n[2], c[0] * n[1] - c[1] * n[0]};
+    double vr[3];
+    for (int a = 0; a < 3; ++a) vr[a] = rec[bi + 4 + a] - rec[bj + 4 + a] - cxn[a];
+    const uint32_t bp = 3 * ((uint32_t)mat[pi[k]] * nm + (uint32_t)mat[pj[k]]);
+    const double s0[3] = {shear[3 * k], shear[3 * k + 1], shear[3 * k + 2]};
+    double s[3], fn, kn;
+    const bool sl = HertzMindlin::lanes(n, U, Rstar, vr, s0, pp[bp], pp[bp + 1], pp[bp + 2], dt, s, fn, kn);
+    const double nxs[3] = {n[1] * s[2] - n[2] * s[1], n[2] * s[0] - n[0] * s[2], n[0] * s[1] - n[1] * s[0]};
+    double* o = out + 8 * k;
+    for (int a = 0; a < 3; ++a) {
+      shear[3 * k + a] = in ? s[a] : 0.0;
+      o[a] = in ? fn * n[a] + s[a] : 0.0;
+      o[3 + a] = in ? nxs[a] : 0.0;
+    }
+    o[6] = U;
+    o[7] = 0.0;
+    slide[k] = in & sl;
+  }
+}
+// One compiled copy per instruction set; the same source, so the same bits (tests/test_invariance.cpp).
+__attribute__((target("avx512f,prefer-vector-width=512"))) void pair_kernel_avx512(const KernelArgs& A, size_t k0,
+                                                                                      size_t k1) {
+  pair_kernel_body(A, k0, k1);
+}
+__attribute__((target("avx2"))) void pair_kernel_avx2(const KernelArgs& A, size_t k0, size_t k1) {
+  pair_kernel_body(A, k0, k1);
+}
+void pair_kernel_base(const KernelArgs& A, size_t k0, size_t k1) { pair_kernel_body(A, k0, k1); }
+using PairKernel = void (*)(const KernelArgs&, size_t, size_t);
+PairKernel kernel_for(KernelIsa isa) {
+  switch (isa) {
+    case KernelIsa::Avx512: return pair_kernel_avx512;
+    case KernelIsa::Avx2: return pair_kernel_avx2;
+    default: return pair_kernel_base;
+  }
+}
+}  // namespace
+
 void Simulation::forces_and_integrate(bool integrate) {
   if (need_rebuild_ || pstart_.size() != p.size() + 1) build_neighbours();
   const size_t n = p.size(), nw = wk_.size();
@@ -436,66 +548,51 @@ void Simulation::forces_and_integrate(bool integrate) {
   }
   const double delta = prm.damping, h = dt, gz = prm.gravity, ds = prm.density_scale;
   double maxd2 = 0;
-  pk_.resize(n);
+  rec_.resize(n * kRec);
   fown_.resize(n);
   town_.resize(n);
+  constexpr size_t kOwnerChunk = 64;
+  const PairKernel kernel = kernel_for(kernel_isa_);
+  static_assert(sizeof(PairOut) == 8 * sizeof(double));
+  static_assert(sizeof(HertzMindlin::Params) == 3 * sizeof(double));  // read as {Estar, Gstar, mu} triples
+  const KernelArgs ka{pi_.data(), pj_.data(), rec_.data(), p.mat.data(), pp_.data(), nm, dt_,
+                      pshear_.data()->data(), reinterpret_cast<double*>(pout_.data()), pslide_.data()};
 #pragma omp parallel
   {
 #pragma omp for schedule(static)
     for (size_t k = 0; k < n; ++k) {
-      Packed& q = pk_[k];
+      double* q = rec_.data() + k * kRec;
+      q[3] = p.r[k];
       for (int c = 0; c < 3; ++c) {
-        q.x[c] = p.x[k][c];
-        q.v[c] = p.v[k][c];
-        q.w[c] = p.w[k][c];
+        q[c] = p.x[k][c];
+        q[4 + c] = p.v[k][c];
+        q[7 + c] = p.w[k][c];
       }
-      q.r = p.r[k];
-      q.mat = p.mat[k];
     }
     // (implicit barrier: packed copies complete)
-#pragma omp for schedule(static) nowait
-    for (size_t i = 0; i < n; ++i) {
-      const Packed& qi = pk_[i];
-      const Vec3 xi(qi.x[0], qi.x[1], qi.x[2]), vi(qi.v[0], qi.v[1], qi.v[2]), wi(qi.w[0], qi.w[1], qi.w[2]);
-      const double ri = qi.r;
-      const size_t mi = (size_t)qi.mat * nm;
-      Vec3 Fi = Vec3::Zero(), Ti = Vec3::Zero();
-      for (uint32_t k = pstart_[i]; k < pstart_[i + 1]; ++k) {
-        const Packed& qj = pk_[pj_[k]];
-        const Vec3 d(xi[0] - qj.x[0], xi[1] - qj.x[1], xi[2] - qj.x[2]);
-        const double rs = ri + qj.r;
-        const double d2 = d.squaredNorm();
-        if (d2 >= rs * rs) {
-          if (pover_[k] > 0 || pshear_[k].squaredNorm() > 0) {  // separated since the last step: clear once
-            pover_[k] = 0;
-            pslide_[k] = 0;
-            pshear_[k].setZero();
-            pout_[k].f.setZero();
-            pout_[k].tj.setZero();
+    {  // this thread's pairs: those owned by its block of grains (the same partition as every other loop),
+       // in chunks of owners, each summed over its own pairs while the chunk's pair outputs are in L1
+      size_t g0, g1;
+      block_of(n, thread_id(), thread_count(), g0, g1);
+      for (size_t gb = g0; gb < g1; gb += kOwnerChunk) {
+        const size_t ge = std::min(g1, gb + kOwnerChunk);
+        kernel(ka, pstart_[gb], pstart_[ge]);
+        for (size_t k = gb; k < ge; ++k) {
+          const double rk = p.r[k];
+          Vec3 Fo = Vec3::Zero(), To = Vec3::Zero();
+          for (uint32_t q = pstart_[k]; q < pstart_[k + 1]; ++q) {
+            const PairOut& o = pout_[q];
+            if (o.U <= 0) continue;
+            const double li = rk - 0.5 * o.U;  // k is the owner
+            for (int c = 0; c < 3; ++c) {
+              Fo[c] += o.f[c];
+              To[c] -= li * o.nxs[c];
+            }
           }
-          continue;
+          fown_[k] = Fo;
+          town_[k] = To;
         }
-        const double dist = std::sqrt(d2);
-        HertzMindlin::Geometry g;
-        g.n = d * (1.0 / dist);
-        g.overlap = rs - dist;
-        const double rj = qj.r;
-        g.Rstar = ri * rj / rs;
-        const double li = ri - 0.5 * g.overlap, lj = rj - 0.5 * g.overlap;  // branch lengths to contact point
-        const Vec3 vj(qj.v[0], qj.v[1], qj.v[2]), wj(qj.w[0], qj.w[1], qj.w[2]);
-        g.vrel = vi - vj - (li * wi + lj * wj).cross(g.n);
-        const auto res = HertzMindlin::evaluate(g, pshear_[k], pp_[mi + qj.mat], dt_);
-        pshear_[k] = res.shear;
-        pout_[k].f = res.force;
-        pover_[k] = g.overlap;
-        pslide_[k] = res.sliding;
-        const Vec3 nxs = g.n.cross(res.shear);
-        Fi += res.force;
-        Ti -= li * nxs;
-        pout_[k].tj = -lj * nxs;
       }
-      fown_[i] = Fi;
-      town_[i] = Ti;
     }
 #pragma omp for schedule(static)
     for (size_t c = 0; c < nw; ++c) {
@@ -531,12 +628,16 @@ void Simulation::forces_and_integrate(bool integrate) {
     for (size_t k = 0; k < n; ++k) {
       // Fixed order (see the header): incoming pairs, own pairs, gravity, walls 0..5.
       Vec3 F = Vec3::Zero(), T = Vec3::Zero();
+      const double rk = p.r[k];
       for (uint32_t e = instart_[k]; e < instart_[k + 1]; ++e) {
-        const uint32_t pk = inpair_[e];
-        // Not in contact: both slots are zero; skipping them keeps a sum of exact zeros at +0.
-        if (pover_[pk] <= 0) continue;
-        F -= pout_[pk].f;
-        T += pout_[pk].tj;
+        const PairOut& o = pout_[inpair_[e]];
+        // Not in contact: all zeros; skipping them keeps a sum of exact zeros at +0.
+        if (o.U <= 0) continue;
+        const double lj = rk - 0.5 * o.U;  // k is the partner
+        for (int c = 0; c < 3; ++c) {
+          F[c] -= o.f[c];
+          T[c] += -lj * o.nxs[c];
+        }
       }
       F += fown_[k];
       T += town_[k];
@@ -552,10 +653,11 @@ void Simulation::forces_and_integrate(bool integrate) {
       if (!integrate) continue;
       // Cundall local non-viscous damping, per degree of freedom: F_d = -delta |F| sign(v) (Cundall 1987),
       // using the half-step velocity (PFC centred-difference scheme).
-      for (int c = 0; c < 3; ++c) {
-        F[c] -= delta * std::abs(F[c]) * sgn(p.v[k][c]);
-        T[c] -= delta * std::abs(T[c]) * sgn(p.w[k][c]);
-      }
+      if (delta != 0)
+        for (int c = 0; c < 3; ++c) {
+          F[c] -= delta * std::abs(F[c]) * sgn(p.v[k][c]);
+          T[c] -= delta * std::abs(T[c]) * sgn(p.w[k][c]);
+        }
       p.v[k] += (h / mass_[k]) * F;
       p.w[k] += (h / inertia_[k]) * T;
       p.x[k] += h * p.v[k];
@@ -636,12 +738,12 @@ State Simulation::measure() const {
   std::vector<int> nc(n, 0);
   double fsum = 0;
   auto visit = [&](size_t k) {
-    if (pover_[k] <= 0 || pi_[k] >= n || pj_[k] >= n) return;  // (stale lists after a topology change)
+    if (pout_[k].U <= 0 || pi_[k] >= n || pj_[k] >= n) return;  // (stale lists after a topology change)
     ++s.contacts;
     s.sliding += pslide_[k];
     nc[pi_[k]]++;
     nc[pj_[k]]++;
-    fsum += pout_[k].f.norm();
+    fsum += pout_[k].force().norm();
   };
   if (lists_valid) {
     for (uint32_t i : ord)

@@ -20,6 +20,13 @@ enum class ModelMode { Reference, NonCrushable, Elastic };
 const char* to_string(ModelMode m);
 ModelMode model_mode_from_string(const std::string& s);  // throws InputError
 
+// Instruction set of the vectorised pair loop. Every variant gives the same bits (IEEE lane arithmetic, no
+// contraction); the fastest the CPU has is the default.
+enum class KernelIsa { Baseline, Avx2, Avx512 };
+const char* to_string(KernelIsa isa);
+bool kernel_isa_supported(KernelIsa isa);
+KernelIsa best_kernel_isa();
+
 struct SolverParams {
   double damping = 0.6;          // Cundall local damping coefficient delta (paper §4.5)
   double dt_safety = 0.2;        // dt = dt_safety * Rayleigh time of the smallest grain
@@ -128,6 +135,8 @@ class Simulation {
   // Initialise after particles/walls are set: masses, time step, neighbour lists (keeps stored histories).
   void init();
   void set_threads(int n);
+  void set_kernel_isa(KernelIsa isa);  // throws InputError if the CPU lacks it
+  KernelIsa kernel_isa() const { return kernel_isa_; }
   // Recompute the time step (Rayleigh estimate of the smallest grain); call when the smallest grain changes.
   void update_time_step();
   double rayleigh_time() const;
@@ -161,7 +170,7 @@ class Simulation {
   struct ContactView { size_t i, j; Vec3 force; double overlap; };
   template <class F> void for_each_contact(F&& fn) const {
     for (size_t k = 0; k < pi_.size(); ++k)
-      if (pover_[k] > 0) fn(ContactView{pi_[k], pj_[k], pout_[k].f, pover_[k]});
+      if (pout_[k].U > 0) fn(ContactView{pi_[k], pj_[k], pout_[k].force(), pout_[k].U});
   }
   // The contacts of grain k alone, in a fixed order (incoming pairs by owner id, then its own pairs by
   // partner id; ContactView.i is always the owner), and its wall contacts (walls 0..5). Lets a hook work per
@@ -170,10 +179,10 @@ class Simulation {
   template <class F> void for_each_contact_of(size_t k, F&& fn) const {
     for (uint32_t e = instart_[k]; e < instart_[k + 1]; ++e) {
       const uint32_t q = inpair_[e];
-      if (pover_[q] > 0) fn(ContactView{pi_[q], pj_[q], pout_[q].f, pover_[q]});
+      if (pout_[q].U > 0) fn(ContactView{pi_[q], pj_[q], pout_[q].force(), pout_[q].U});
     }
     for (uint32_t q = pstart_[k]; q < pstart_[k + 1]; ++q)
-      if (pover_[q] > 0) fn(ContactView{pi_[q], pj_[q], pout_[q].f, pover_[q]});
+      if (pout_[q].U > 0) fn(ContactView{pi_[q], pj_[q], pout_[q].force(), pout_[q].U});
   }
   template <class F> void for_each_wall_contact_of(size_t k, F&& fn) const {
     for (uint32_t e = wgstart_[k]; e < wgstart_[k + 1]; ++e) {
@@ -204,6 +213,7 @@ class Simulation {
   // in a single OpenMP parallel region (one fork and two barriers per step).
   void forces_and_integrate(bool integrate);
   void servo_and_move_walls();
+  KernelIsa kernel_isa_ = best_kernel_isa();
   bool need_rebuild_ = true;
   bool topology_changed_ = true;
   uint64_t rebuilds_ = 0;
@@ -215,22 +225,26 @@ class Simulation {
   std::array<double, 6> wall_build_{};
   double skin_ = 0;
   std::vector<HertzMindlin::Params> pp_, wp_;  // per material pair / per material against the walls
-  // Per-step packed copies read by the pair loop (one cache line per partner instead of five arrays).
-  struct alignas(64) Packed { double x[3], r, v[3], w[3]; int32_t mat; };
-  std::vector<Packed> pk_;
+  // Per-step packed copies read by the pair loop: kRec doubles per grain, x[3], r, v[3], w[3].
+ public:
+  static constexpr size_t kRec = 10;
+ private:
+  std::vector<double> rec_;
   std::vector<Vec3> fown_, town_;  // per owner: sum over its own pairs (ascending partner id)
   // Half neighbour list (owner = lower id), CSR by owner index; per-owner sorted by partner id.
   std::vector<uint32_t> pstart_, pi_, pj_;
   std::vector<Vec3> pshear_;  // shear-force history of each pair
-  // What the partner's gather reads, side by side: force on the owner and torque on the partner (both zero
-  // while the pair is not in contact).
-  struct PairOut { Vec3 f, tj; };
+  // What the pair loop leaves for the gathers, one cache line per pair (all zero while not in contact):
+  // force on the owner, n x s (torques: -l n x s with each grain's branch length l = r - U/2), overlap U.
+  struct alignas(64) PairOut {
+    double f[3] = {0, 0, 0}, nxs[3] = {0, 0, 0}, U = 0, pad = 0;
+    Vec3 force() const { return Vec3(f[0], f[1], f[2]); }
+  };
   std::vector<PairOut> pout_;
-  std::vector<double> pover_;
   std::vector<unsigned char> pslide_;
   // Incoming lists: for particle k, the pairs it is the partner of, sorted by owner id (owner = lower id).
   // Summation order of k's force: (sum over incoming pairs, ascending owner id) + (sum over own pairs,
-  // ascending partner id, accumulated in the pair loop): fixed by ids, whatever the memory order or threads.
+  // ascending partner id): fixed by ids, whatever the memory order or threads.
   std::vector<uint32_t> instart_, inpair_;
   // Wall candidates of all six walls, flat: wall wl owns entries [wofs_[wl], wofs_[wl+1]).
   std::array<size_t, 7> wofs_{};

@@ -39,26 +39,45 @@ struct HertzMindlin {
     return {G / (1.0 - nu), G / (2.0 * (2.0 - nu)), std::min(mu1, mu2)};
   }
 
-  // Inlined into the pair loop: the call overhead was a third of the force time (perf).
-  [[gnu::always_inline]] static Result evaluate(const Geometry& g, const Vec3& shear_old, const Params& p, double dt) {
-    Result r;
-    const double a = std::sqrt(g.Rstar * g.overlap);      // Hertz contact radius
-    const double kn = (4.0 / 3.0) * p.Estar * a;           // secant k_N (eq 3)
-    r.fn = kn * g.overlap;
-    r.kn_tangent = 1.5 * kn;
-    const double ks = 8.0 * p.Gstar * a;                   // eq 4 (= 8 G* a)
+  // The law on plain components, branch-free (selects instead of ifs), so that the batched pair loop can
+  // vectorise it across contacts; evaluate() below is the same code, hence bit-identical results.
+  // In: unit normal n, overlap U > 0, R*, relative contact velocity vr, old shear s0, parameters.
+  // Out: new shear s (also the tangential force), normal force fn, secant k_N; returns "sliding".
+  [[gnu::always_inline]] static inline bool lanes(const double n[3], double U, double Rstar, const double vr[3],
+                                                  const double s0[3], double Estar, double Gstar, double mu,
+                                                  double dt, double s[3], double& fn, double& kn) {
+    const double a = std::sqrt(Rstar * U);   // Hertz contact radius
+    kn = (4.0 / 3.0) * Estar * a;            // secant k_N (eq 3)
+    fn = kn * U;
+    const double ks = 8.0 * Gstar * a;       // eq 4 (= 8 G* a)
     // Rotate the old shear force into the current tangent plane, keeping its magnitude.
-    Vec3 s = shear_old - shear_old.dot(g.n) * g.n;
-    const double s_old2 = shear_old.squaredNorm(), s2 = s.squaredNorm();
-    if (s2 > 0.0 && s2 != s_old2) s *= std::sqrt(s_old2 / s2);
-    const Vec3 vt = g.vrel - g.vrel.dot(g.n) * g.n;
-    s -= ks * dt * vt;
-    const double cap = p.mu * r.fn;
-    const double sn2 = s.squaredNorm();
-    r.sliding = sn2 > cap * cap;
-    if (r.sliding) s *= cap / std::sqrt(sn2);
-    r.shear = s;
-    r.force = r.fn * g.n + s;
+    const double sn = s0[0] * n[0] + s0[1] * n[1] + s0[2] * n[2];
+    for (int c = 0; c < 3; ++c) s[c] = s0[c] - sn * n[c];
+    const double s_old2 = s0[0] * s0[0] + s0[1] * s0[1] + s0[2] * s0[2];
+    const double s2 = s[0] * s[0] + s[1] * s[1] + s[2] * s[2];
+    // Both sides of each select are computed (no speculation needed to vectorise); x 1.0 is exact.
+    const double rot_full = std::sqrt(s_old2 / s2);
+    const double rot = ((s2 > 0.0) & (s2 != s_old2)) ? rot_full : 1.0;
+    const double vn = vr[0] * n[0] + vr[1] * n[1] + vr[2] * n[2];
+    const double ksdt = ks * dt;
+    for (int c = 0; c < 3; ++c) s[c] = s[c] * rot - ksdt * (vr[c] - vn * n[c]);  // dF_s = -k_s du_s
+    const double cap = mu * fn;               // Coulomb
+    const double sn2 = s[0] * s[0] + s[1] * s[1] + s[2] * s[2];
+    const bool sliding = sn2 > cap * cap;
+    const double slip = cap / std::sqrt(sn2);
+    const double scale = sliding ? slip : 1.0;
+    for (int c = 0; c < 3; ++c) s[c] *= scale;
+    return sliding;
+  }
+
+  static Result evaluate(const Geometry& g, const Vec3& shear_old, const Params& p, double dt) {
+    Result r;
+    double s[3], kn;
+    r.sliding = lanes(g.n.data(), g.overlap, g.Rstar, g.vrel.data(), shear_old.data(), p.Estar, p.Gstar, p.mu, dt,
+                      s, r.fn, kn);
+    r.kn_tangent = 1.5 * kn;
+    r.shear = Vec3(s[0], s[1], s[2]);
+    r.force = r.fn * g.n + r.shear;
     return r;
   }
 };
