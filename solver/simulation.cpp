@@ -443,13 +443,16 @@ static inline double sgn(double v) { return (v > 0) - (v < 0); }
 
 namespace {
 // The pair loop, flat over pairs [k0, k1) so that it vectorises across contacts (gathers of the two grains'
-// packed records; paper eqs 3-4 through HertzMindlin::lanes). Per pair it stores the new shear, and for the
+// arrays; paper eqs 3-4 through HertzMindlin::lanes). Per pair it stores the new shear, and for the
 // gathers the force on the owner, n x s and the overlap; non-contacts store zeros. Cloned per instruction
 // set: lane arithmetic is IEEE and contraction is off, so every clone gives the same bits.
 struct KernelArgs {
   const uint32_t* pi;
   const uint32_t* pj;
-  const double* rec;  // per grain: x[3], r, v[3], w[3]
+  const double* X;  // positions, velocities, spins: 3 per grain (Particles' Vec3 arrays)
+  const double* V;
+  const double* W;
+  const double* R;  // radii
   const int32_t* mat;
   const HertzMindlin::Params* pp;
   size_t nm;
@@ -462,20 +465,24 @@ struct KernelArgs {
 [[gnu::always_inline]] inline void pair_kernel_body(const KernelArgs& A, size_t k0, size_t k1) {
   const uint32_t* __restrict pi = A.pi;
   const uint32_t* __restrict pj = A.pj;
-  const double* __restrict rec = A.rec;
+  const double* __restrict X = A.X;
+  const double* __restrict V = A.V;
+  const double* __restrict W = A.W;
+  const double* __restrict R = A.R;
   const int32_t* __restrict mat = A.mat;
   const double* __restrict pp = &A.pp->Estar;  // Params = {Estar, Gstar, mu}
   double* __restrict shear = A.shear;
   double* __restrict out = A.out;
   unsigned char* __restrict slide = A.slide;
-  const uint32_t nm = (uint32_t)A.nm, kRec = (uint32_t)Simulation::kRec;
+  const uint32_t nm = (uint32_t)A.nm;
   const double dt = A.dt;
 #pragma GCC ivdep
   for (size_t k = k0; k < k1; ++k) {
     // 32-bit element offsets: the form the vectoriser turns into gathers (pointer arithmetic it does not).
-    const uint32_t bi = pi[k] * kRec, bj = pj[k] * kRec;
-    const double d[3] = {rec[bi] - rec[bj], rec[bi + 1] - rec[bj + 1], rec[bi + 2] - rec[bj + 2]};
-    const double ri = rec[bi + 3], rj = rec[bj + 3];
+    // Reading the grains' own arrays beat a per-step packed copy of them (measured: no copy, one barrier less).
+    const uint32_t ii = pi[k], jj = pj[k], bi = ii * 3, bj = jj * 3;
+    const double d[3] = {X[bi] - X[bj], X[bi + 1] - X[bj + 1], X[bi + 2] - X[bj + 2]};
+    const double ri = R[ii], rj = R[jj];
     const double rs = ri + rj;
     const double d2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
     const bool in = d2 < rs * rs;
@@ -486,10 +493,10 @@ struct KernelArgs {
     const double Rstar = ri * rj / rs;
     const double li = ri - 0.5 * U, lj = rj - 0.5 * U;  // branch lengths to the contact point
     double c[3];  // li wi + lj wj
-    for (int a = 0; a < 3; ++a) c[a] = li * rec[bi + 7 + a] + lj * rec[bj + 7 + a];
+    for (int a = 0; a < 3; ++a) c[a] = li * W[bi + a] + lj * W[bj + a];
     const double cxn[3] = {c[1] * n[2] - c[2] * n[1], c[2] * n[0] - c[0] * n[2], c[0] * n[1] - c[1] * n[0]};
     double vr[3];
-    for (int a = 0; a < 3; ++a) vr[a] = rec[bi + 4 + a] - rec[bj + 4 + a] - cxn[a];
+    for (int a = 0; a < 3; ++a) vr[a] = V[bi + a] - V[bj + a] - cxn[a];
     const uint32_t bp = 3 * ((uint32_t)mat[pi[k]] * nm + (uint32_t)mat[pj[k]]);
     const double s0[3] = {shear[3 * k], shear[3 * k + 1], shear[3 * k + 2]};
     double s[3], fn, kn;
@@ -548,28 +555,15 @@ void Simulation::forces_and_integrate(bool integrate) {
   }
   const double delta = prm.damping, h = dt, gz = prm.gravity, ds = prm.density_scale;
   double maxd2 = 0;
-  rec_.resize(n * kRec);
-  fown_.resize(n);
-  town_.resize(n);
   constexpr size_t kOwnerChunk = 64;
   const PairKernel kernel = kernel_for(kernel_isa_);
   static_assert(sizeof(PairOut) == 8 * sizeof(double));
   static_assert(sizeof(HertzMindlin::Params) == 3 * sizeof(double));  // read as {Estar, Gstar, mu} triples
-  const KernelArgs ka{pi_.data(), pj_.data(), rec_.data(), p.mat.data(), pp_.data(), nm, dt_,
+  static_assert(sizeof(Vec3) == 3 * sizeof(double));
+  const KernelArgs ka{pi_.data(), pj_.data(), p.x.data()->data(), p.v.data()->data(), p.w.data()->data(), p.r.data(), p.mat.data(), pp_.data(), nm, dt_,
                       pshear_.data()->data(), reinterpret_cast<double*>(pout_.data()), pslide_.data()};
 #pragma omp parallel
   {
-#pragma omp for schedule(static)
-    for (size_t k = 0; k < n; ++k) {
-      double* q = rec_.data() + k * kRec;
-      q[3] = p.r[k];
-      for (int c = 0; c < 3; ++c) {
-        q[c] = p.x[k][c];
-        q[4 + c] = p.v[k][c];
-        q[7 + c] = p.w[k][c];
-      }
-    }
-    // (implicit barrier: packed copies complete)
     {  // this thread's pairs: those owned by its block of grains (the same partition as every other loop),
        // in chunks of owners, each summed over its own pairs while the chunk's pair outputs are in L1
       size_t g0, g1;
@@ -589,8 +583,8 @@ void Simulation::forces_and_integrate(bool integrate) {
               To[c] -= li * o.nxs[c];
             }
           }
-          fown_[k] = Fo;
-          town_[k] = To;
+          p.f[k] = Fo;  // own-pair sums, completed by the gather below
+          p.t[k] = To;
         }
       }
     }
@@ -639,8 +633,8 @@ void Simulation::forces_and_integrate(bool integrate) {
           T[c] += -lj * o.nxs[c];
         }
       }
-      F += fown_[k];
-      T += town_[k];
+      F += p.f[k];
+      T += p.t[k];
       if (gz != 0) F[2] -= mass_[k] / ds * gz;
       for (uint32_t e = wgstart_[k]; e < wgstart_[k + 1]; ++e) {
         const uint32_t c = wgent_[e];

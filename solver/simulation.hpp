@@ -225,12 +225,6 @@ class Simulation {
   std::array<double, 6> wall_build_{};
   double skin_ = 0;
   std::vector<HertzMindlin::Params> pp_, wp_;  // per material pair / per material against the walls
-  // Per-step packed copies read by the pair loop: kRec doubles per grain, x[3], r, v[3], w[3].
- public:
-  static constexpr size_t kRec = 10;
- private:
-  std::vector<double> rec_;
-  std::vector<Vec3> fown_, town_;  // per owner: sum over its own pairs (ascending partner id)
   // Half neighbour list (owner = lower id), CSR by owner index; per-owner sorted by partner id.
   std::vector<uint32_t> pstart_, pi_, pj_;
   std::vector<Vec3> pshear_;  // shear-force history of each pair
