@@ -261,6 +261,15 @@ void Simulation::build_neighbours() {
     std::vector<uint32_t> fill(cstart.begin(), cstart.end() - 1);
     for (size_t k = 0; k < n; ++k) cpart[fill[pc[k]]++] = (uint32_t)k;
   }
+  // Cell-ordered copies of positions and radii: a row of three x-cells is one contiguous range.
+  std::vector<double> cxs(n), cys(n), czs(n), crs(n);
+  for (size_t e = 0; e < n; ++e) {
+    const uint32_t j = cpart[e];
+    cxs[e] = p.x[j][0];
+    cys[e] = p.x[j][1];
+    czs[e] = p.x[j][2];
+    crs[e] = p.r[j];
+  }
   // Candidate search in parallel: thread t finds, for its block of grains, the partners with a higher id (its
   // own pairs, sorted by partner id) and those with a lower id (the owners of its incoming pairs, sorted by
   // owner id). The distance test is symmetric to the last bit, so both sides find the same pairs; the lists
@@ -291,21 +300,26 @@ void Simulation::build_neighbours() {
       hi.clear();
       lo_.clear();
       const int cx = cidx(p.x[i], 0), cy = cidx(p.x[i], 1), cz = cidx(p.x[i], 2);
+      const int x0 = std::max(cx - 1, 0), x1 = std::min(cx + 1, nc[0] - 1);
+      const double xi = p.x[i][0], yi = p.x[i][1], zi = p.x[i][2], ri = p.r[i], skin = skin_;
+      const uint64_t idi = p.id[i];
       for (int dz = -1; dz <= 1; ++dz) {
         const int z = cz + dz;
         if (z < 0 || z >= nc[2]) continue;
         for (int dy = -1; dy <= 1; ++dy) {
           const int y = cy + dy;
           if (y < 0 || y >= nc[1]) continue;
-          for (int dx = -1; dx <= 1; ++dx) {
-            const int x = cx + dx;
-            if (x < 0 || x >= nc[0]) continue;
-            const size_t c = (size_t)x + nc[0] * ((size_t)y + nc[1] * (size_t)z);
-            for (uint32_t e = cstart[c]; e < cstart[c + 1]; ++e) {
+          const size_t row = nc[0] * ((size_t)y + nc[1] * (size_t)z);
+          const uint32_t e0 = cstart[row + x0], e1 = cstart[row + x1 + 1];
+          for (uint32_t e = e0; e < e1; ++e) {
+            // Same expression as from j's side (symmetric to the last bit): both find the pair.
+            const double rc = ri + crs[e] + skin;  // (r_i + r_j) + skin: commutative, so symmetric
+            const double dx = xi - cxs[e], dy_ = yi - cys[e], dz_ = zi - czs[e];
+            if (dx * dx + dy_ * dy_ + dz_ * dz_ < rc * rc) {
               const uint32_t j = cpart[e];
               if (j == i) continue;
-              const double rc = p.r[i] + p.r[j] + skin_;
-              if ((p.x[i] - p.x[j]).squaredNorm() < rc * rc) (p.id[j] > p.id[i] ? hi : lo_).emplace_back(p.id[j], j);
+              const uint64_t idj = p.id[j];
+              (idj > idi ? hi : lo_).emplace_back(idj, j);
             }
           }
         }
