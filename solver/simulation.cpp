@@ -341,7 +341,9 @@ void Simulation::build_neighbours() {
       pi_.resize(np);
       inpair_.resize(np);
       pshear_.assign(np, Vec3::Zero());
-      pout_.assign(np, PairOut{});
+      pover_.assign(np, 0.0);
+      pin_.assign(np, InContrib{});
+      inslot_.assign(np, 0);
       pslide_.assign(np, 0);
     }
     // (implicit barrier) copy this block's lists into place
@@ -356,6 +358,7 @@ void Simulation::build_neighbours() {
         const auto b0 = pj_.begin() + pstart_[j], b1 = pj_.begin() + pstart_[j + 1];
         const auto it = std::lower_bound(b0, b1, p.id[i], [&](uint32_t q, uint64_t id) { return p.id[q] < id; });
         inpair_[e] = (uint32_t)(it - pj_.begin());
+        inslot_[inpair_[e]] = e;
       }
   }
   if (same_indexing) {
@@ -472,11 +475,11 @@ struct KernelArgs {
   size_t nm;
   double dt;
   double* shear;      // 3 per pair
-  double* out;        // 8 per pair: f[3], n x s[3], U, 0
+  double* over;       // overlap U per pair (0: not in contact)
   unsigned char* slide;
 };
 
-[[gnu::always_inline]] inline void pair_kernel_body(const KernelArgs& A, size_t k0, size_t k1) {
+[[gnu::always_inline]] inline void pair_kernel_body(const KernelArgs& A, size_t k0, size_t k1, double* __restrict out) {
   const uint32_t* __restrict pi = A.pi;
   const uint32_t* __restrict pj = A.pj;
   const double* __restrict X = A.X;
@@ -486,7 +489,7 @@ struct KernelArgs {
   const int32_t* __restrict mat = A.mat;
   const double* __restrict pp = &A.pp->Estar;  // Params = {Estar, Gstar, mu}
   double* __restrict shear = A.shear;
-  double* __restrict out = A.out;
+  double* __restrict over = A.over;
   unsigned char* __restrict slide = A.slide;
   const uint32_t nm = (uint32_t)A.nm;
   const double dt = A.dt;
@@ -516,27 +519,28 @@ struct KernelArgs {
     double s[3], fn, kn;
     const bool sl = HertzMindlin::lanes(n, U, Rstar, vr, s0, pp[bp], pp[bp + 1], pp[bp + 2], dt, s, fn, kn);
     const double nxs[3] = {n[1] * s[2] - n[2] * s[1], n[2] * s[0] - n[0] * s[2], n[0] * s[1] - n[1] * s[0]};
-    double* o = out + 8 * k;
+    double* o = out + 8 * (k - k0);  // 8 per pair of this chunk: f[3], n x s[3], U, 0
     for (int a = 0; a < 3; ++a) {
       shear[3 * k + a] = in ? s[a] : 0.0;
       o[a] = in ? fn * n[a] + s[a] : 0.0;
       o[3 + a] = in ? nxs[a] : 0.0;
     }
     o[6] = U;
+    over[k] = U;
     o[7] = 0.0;
     slide[k] = in & sl;
   }
 }
 // One compiled copy per instruction set; the same source, so the same bits (tests/test_invariance.cpp).
 __attribute__((target("avx512f,prefer-vector-width=512"))) void pair_kernel_avx512(const KernelArgs& A, size_t k0,
-                                                                                      size_t k1) {
-  pair_kernel_body(A, k0, k1);
+                                                                                      size_t k1, double* out) {
+  pair_kernel_body(A, k0, k1, out);
 }
-__attribute__((target("avx2"))) void pair_kernel_avx2(const KernelArgs& A, size_t k0, size_t k1) {
-  pair_kernel_body(A, k0, k1);
+__attribute__((target("avx2"))) void pair_kernel_avx2(const KernelArgs& A, size_t k0, size_t k1, double* out) {
+  pair_kernel_body(A, k0, k1, out);
 }
-void pair_kernel_base(const KernelArgs& A, size_t k0, size_t k1) { pair_kernel_body(A, k0, k1); }
-using PairKernel = void (*)(const KernelArgs&, size_t, size_t);
+void pair_kernel_base(const KernelArgs& A, size_t k0, size_t k1, double* out) { pair_kernel_body(A, k0, k1, out); }
+using PairKernel = void (*)(const KernelArgs&, size_t, size_t, double*);
 PairKernel kernel_for(KernelIsa isa) {
   switch (isa) {
     case KernelIsa::Avx512: return pair_kernel_avx512;
@@ -571,11 +575,16 @@ void Simulation::forces_and_integrate(bool integrate) {
   double maxd2 = 0;
   constexpr size_t kOwnerChunk = 64;
   const PairKernel kernel = kernel_for(kernel_isa_);
-  static_assert(sizeof(PairOut) == 8 * sizeof(double));
+  static_assert(sizeof(InContrib) == 6 * sizeof(double));
   static_assert(sizeof(HertzMindlin::Params) == 3 * sizeof(double));  // read as {Estar, Gstar, mu} triples
   static_assert(sizeof(Vec3) == 3 * sizeof(double));
   const KernelArgs ka{pi_.data(), pj_.data(), p.x.data()->data(), p.v.data()->data(), p.w.data()->data(), p.r.data(), p.mat.data(), pp_.data(), nm, dt_,
-                      pshear_.data()->data(), reinterpret_cast<double*>(pout_.data()), pslide_.data()};
+                      pshear_.data()->data(), pover_.data(), pslide_.data()};
+#ifdef _OPENMP
+  scratch_.resize((size_t)std::max(1, omp_get_max_threads()));
+#else
+  scratch_.resize(1);
+#endif
 #pragma omp parallel
   {
     {  // this thread's pairs: those owned by its block of grains (the same partition as every other loop),
@@ -584,17 +593,31 @@ void Simulation::forces_and_integrate(bool integrate) {
       block_of(n, thread_id(), thread_count(), g0, g1);
       for (size_t gb = g0; gb < g1; gb += kOwnerChunk) {
         const size_t ge = std::min(g1, gb + kOwnerChunk);
-        kernel(ka, pstart_[gb], pstart_[ge]);
+        std::vector<double>& out = scratch_[thread_id()];
+        out.resize(8 * (size_t)(pstart_[ge] - pstart_[gb]));
+        kernel(ka, pstart_[gb], pstart_[ge], out.data());
         for (size_t k = gb; k < ge; ++k) {
           const double rk = p.r[k];
           Vec3 Fo = Vec3::Zero(), To = Vec3::Zero();
           for (uint32_t q = pstart_[k]; q < pstart_[k + 1]; ++q) {
-            const PairOut& o = pout_[q];
-            if (o.U <= 0) continue;
-            const double li = rk - 0.5 * o.U;  // k is the owner
+            const double* o = out.data() + 8 * (size_t)(q - pstart_[gb]);  // f[3], n x s[3], U
+            InContrib& in = pin_[inslot_[q]];  // the partner's side, stored where its gather reads in order
+            const double U = o[6];
+            if (U <= 0) {
+              // Exact no-ops in the partner's sums F -= f, T += tj, whatever their signs: +0 and -0.
+              for (int c = 0; c < 3; ++c) {
+                in.f[c] = 0.0;
+                in.tj[c] = -0.0;
+              }
+              continue;
+            }
+            const double li = rk - 0.5 * U;           // k is the owner
+            const double lj = p.r[pj_[q]] - 0.5 * U;  // the partner's branch length
             for (int c = 0; c < 3; ++c) {
-              Fo[c] += o.f[c];
-              To[c] -= li * o.nxs[c];
+              Fo[c] += o[c];
+              To[c] -= li * o[3 + c];
+              in.f[c] = o[c];
+              in.tj[c] = -lj * o[3 + c];
             }
           }
           p.f[k] = Fo;  // own-pair sums, completed by the gather below
@@ -637,14 +660,11 @@ void Simulation::forces_and_integrate(bool integrate) {
       // Fixed order (see the header): incoming pairs, own pairs, gravity, walls 0..5.
       Vec3 F = Vec3::Zero(), T = Vec3::Zero();
       const double rk = p.r[k];
-      for (uint32_t e = instart_[k]; e < instart_[k + 1]; ++e) {
-        const PairOut& o = pout_[inpair_[e]];
-        // Not in contact: all zeros; skipping them keeps a sum of exact zeros at +0.
-        if (o.U <= 0) continue;
-        const double lj = rk - 0.5 * o.U;  // k is the partner
+      for (uint32_t e = instart_[k]; e < instart_[k + 1]; ++e) {  // in order, written by the owners
+        const InContrib& in = pin_[e];
         for (int c = 0; c < 3; ++c) {
-          F[c] -= o.f[c];
-          T[c] += -lj * o.nxs[c];
+          F[c] -= in.f[c];
+          T[c] += in.tj[c];
         }
       }
       F += p.f[k];
@@ -746,12 +766,12 @@ State Simulation::measure() const {
   std::vector<int> nc(n, 0);
   double fsum = 0;
   auto visit = [&](size_t k) {
-    if (pout_[k].U <= 0 || pi_[k] >= n || pj_[k] >= n) return;  // (stale lists after a topology change)
+    if (pover_[k] <= 0 || pi_[k] >= n || pj_[k] >= n) return;  // (stale lists after a topology change)
     ++s.contacts;
     s.sliding += pslide_[k];
     nc[pi_[k]]++;
     nc[pj_[k]]++;
-    fsum += pout_[k].force().norm();
+    fsum += pair_force(k).norm();
   };
   if (lists_valid) {
     for (uint32_t i : ord)

@@ -170,7 +170,7 @@ class Simulation {
   struct ContactView { size_t i, j; Vec3 force; double overlap; };
   template <class F> void for_each_contact(F&& fn) const {
     for (size_t k = 0; k < pi_.size(); ++k)
-      if (pout_[k].U > 0) fn(ContactView{pi_[k], pj_[k], pout_[k].force(), pout_[k].U});
+      if (pover_[k] > 0) fn(ContactView{pi_[k], pj_[k], pair_force(k), pover_[k]});
   }
   // The contacts of grain k alone, in a fixed order (incoming pairs by owner id, then its own pairs by
   // partner id; ContactView.i is always the owner), and its wall contacts (walls 0..5). Lets a hook work per
@@ -179,10 +179,10 @@ class Simulation {
   template <class F> void for_each_contact_of(size_t k, F&& fn) const {
     for (uint32_t e = instart_[k]; e < instart_[k + 1]; ++e) {
       const uint32_t q = inpair_[e];
-      if (pout_[q].U > 0) fn(ContactView{pi_[q], pj_[q], pout_[q].force(), pout_[q].U});
+      if (pover_[q] > 0) fn(ContactView{pi_[q], pj_[q], pair_force(q), pover_[q]});
     }
     for (uint32_t q = pstart_[k]; q < pstart_[k + 1]; ++q)
-      if (pout_[q].U > 0) fn(ContactView{pi_[q], pj_[q], pout_[q].force(), pout_[q].U});
+      if (pover_[q] > 0) fn(ContactView{pi_[q], pj_[q], pair_force(q), pover_[q]});
   }
   template <class F> void for_each_wall_contact_of(size_t k, F&& fn) const {
     for (uint32_t e = wgstart_[k]; e < wgstart_[k + 1]; ++e) {
@@ -228,13 +228,14 @@ class Simulation {
   // Half neighbour list (owner = lower id), CSR by owner index; per-owner sorted by partner id.
   std::vector<uint32_t> pstart_, pi_, pj_;
   std::vector<Vec3> pshear_;  // shear-force history of each pair
-  // What the pair loop leaves for the gathers, one cache line per pair (all zero while not in contact):
-  // force on the owner, n x s (torques: -l n x s with each grain's branch length l = r - U/2), overlap U.
-  struct alignas(64) PairOut {
-    double f[3] = {0, 0, 0}, nxs[3] = {0, 0, 0}, U = 0, pad = 0;
-    Vec3 force() const { return Vec3(f[0], f[1], f[2]); }
-  };
-  std::vector<PairOut> pout_;
+  // What the pair loop leaves for the partner's gather, stored in the partner's incoming order (inslot_) so
+  // that the gather reads it sequentially: force on the owner and torque on the partner (-l_j n x s).
+  struct InContrib { double f[3], tj[3]; };
+  std::vector<InContrib> pin_;
+  std::vector<uint32_t> inslot_;  // pair -> its entry in the partner's incoming list
+  std::vector<double> pover_;     // overlap of each pair (0: not in contact)
+  std::vector<std::vector<double>> scratch_;  // per thread: the pair loop's outputs for one chunk of owners
+  Vec3 pair_force(size_t q) const { const InContrib& c = pin_[inslot_[q]]; return Vec3(c.f[0], c.f[1], c.f[2]); }
   std::vector<unsigned char> pslide_;
   // Incoming lists: for particle k, the pairs it is the partner of, sorted by owner id (owner = lower id).
   // Summation order of k's force: (sum over incoming pairs, ascending owner id) + (sum over own pairs,
