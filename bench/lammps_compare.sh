@@ -9,7 +9,9 @@
 set -eu
 build=${1:?build dir}; steps=${2:-5000}; reps=${3:-3}; skin=1e-5
 work=$(mktemp -d); trap 'rm -rf "$work"' EXIT
-tl=""; i=0; while [ $i -lt "$reps" ]; do tl="$tl 1 2"; i=$((i+1)); done
+# Each rep: 1 and 2 threads with the CPU's fastest pair kernel, then 1 thread with the AVX2 and the baseline
+# (x86-64-v2) kernels, for the gain of vectorisation (skipped where the CPU lacks them).
+tl=""; i=0; while [ $i -lt "$reps" ]; do tl="$tl 1 2 1:avx2 1:baseline"; i=$((i+1)); done
 # shellcheck disable=SC2086
 "$build/tests/crushprobe_lammps_compare" "$work/packing.data" "$steps" "$skin" $tl | tee "$work/cp.txt"
 G=3e9; nu=0.3; mu=0.35
@@ -52,12 +54,13 @@ EOI
     if [ "$rep" = 1 ]; then grep -h "^Neighbor list builds" "$work/log.$style.$np" | sed "s/^/lammps $style $np ranks: /" >&2; fi
   done; done
 done
-sort -k1,1 -k2,2n -k3,3g "$work/cp.txt" | awk '$1=="crushprobe" || $1 ~ /^lammps_/ {k=$1" "$2; v[k]=v[k]" "$3; n[k]++}
+sort -k1,1 -k2,2n -k3,3g "$work/cp.txt" | awk '$1 ~ /^crushprobe/ || $1 ~ /^lammps_/ {k=$1" "$2; v[k]=v[k]" "$3; n[k]++}
   END{for (k in v){m=split(substr(v[k],2),a," "); med=a[int((m+1)/2)]; best=a[m]; printf "%s median %.4g best %.4g (%d runs)\n", k, med, best, m}}' \
   | sort > "$work/stats.txt"
 cat "$work/stats.txt"
 awk '{split($1" "$2,a," "); med[$1" "$2]=$4; best[$1" "$2]=$6}
-  END{for (k in med){split(k,a," "); if (a[1]=="crushprobe") continue;
+  END{for (k in med){split(k,a," "); if (a[1] ~ /^crushprobe/) continue;
     printf "crushprobe(%d threads) / %s(%d ranks) = %.2f (medians), %.2f (bests)\n", a[2], a[1], a[2], med["crushprobe "a[2]]/med[k], best["crushprobe "a[2]]/best[k]}
-    printf "crushprobe 2 threads / 1 thread = %.2f (medians), %.2f (bests)\n", med["crushprobe 2"]/med["crushprobe 1"], best["crushprobe 2"]/best["crushprobe 1"]}' \
+    printf "crushprobe 2 threads / 1 thread = %.2f (medians), %.2f (bests)\n", med["crushprobe 2"]/med["crushprobe 1"], best["crushprobe 2"]/best["crushprobe 1"]
+    for (k in med) if (k ~ /^crushprobe_/) printf "crushprobe(1 thread) / %s = %.2f (medians), %.2f (bests)\n", k, med["crushprobe 1"]/med[k], best["crushprobe 1"]/best[k]}' \
   "$work/stats.txt" | sort

@@ -476,7 +476,6 @@ struct KernelArgs {
   double dt;
   double* shear;      // 3 per pair
   double* over;       // overlap U per pair (0: not in contact)
-  unsigned char* slide;
 };
 
 [[gnu::always_inline]] inline void pair_kernel_body(const KernelArgs& A, size_t k0, size_t k1, double* __restrict out) {
@@ -490,7 +489,6 @@ struct KernelArgs {
   const double* __restrict pp = &A.pp->Estar;  // Params = {Estar, Gstar, mu}
   double* __restrict shear = A.shear;
   double* __restrict over = A.over;
-  unsigned char* __restrict slide = A.slide;
   const uint32_t nm = (uint32_t)A.nm;
   const double dt = A.dt;
 #pragma GCC ivdep
@@ -519,7 +517,7 @@ struct KernelArgs {
     double s[3], fn, kn;
     const bool sl = HertzMindlin::lanes(n, U, Rstar, vr, s0, pp[bp], pp[bp + 1], pp[bp + 2], dt, s, fn, kn);
     const double nxs[3] = {n[1] * s[2] - n[2] * s[1], n[2] * s[0] - n[0] * s[2], n[0] * s[1] - n[1] * s[0]};
-    double* o = out + 8 * (k - k0);  // 8 per pair of this chunk: f[3], n x s[3], U, 0
+    double* o = out + 8 * (k - k0);  // 8 per pair of this chunk: f[3], n x s[3], U, sliding
     for (int a = 0; a < 3; ++a) {
       shear[3 * k + a] = in ? s[a] : 0.0;
       o[a] = in ? fn * n[a] + s[a] : 0.0;
@@ -527,8 +525,7 @@ struct KernelArgs {
     }
     o[6] = U;
     over[k] = U;
-    o[7] = 0.0;
-    slide[k] = in & sl;
+    o[7] = (in & sl) ? 1.0 : 0.0;  // sliding (a byte store here would set the vector width by bytes)
   }
 }
 // One compiled copy per instruction set; the same source, so the same bits (tests/test_invariance.cpp).
@@ -579,7 +576,7 @@ void Simulation::forces_and_integrate(bool integrate) {
   static_assert(sizeof(HertzMindlin::Params) == 3 * sizeof(double));  // read as {Estar, Gstar, mu} triples
   static_assert(sizeof(Vec3) == 3 * sizeof(double));
   const KernelArgs ka{pi_.data(), pj_.data(), p.x.data()->data(), p.v.data()->data(), p.w.data()->data(), p.r.data(), p.mat.data(), pp_.data(), nm, dt_,
-                      pshear_.data()->data(), pover_.data(), pslide_.data()};
+                      pshear_.data()->data(), pover_.data()};
 #ifdef _OPENMP
   scratch_.resize((size_t)std::max(1, omp_get_max_threads()));
 #else
@@ -603,6 +600,7 @@ void Simulation::forces_and_integrate(bool integrate) {
             const double* o = out.data() + 8 * (size_t)(q - pstart_[gb]);  // f[3], n x s[3], U
             InContrib& in = pin_[inslot_[q]];  // the partner's side, stored where its gather reads in order
             const double U = o[6];
+            pslide_[q] = o[7] != 0.0;
             if (U <= 0) {
               // Exact no-ops in the partner's sums F -= f, T += tj, whatever their signs: +0 and -0.
               for (int c = 0; c < 3; ++c) {

@@ -56,16 +56,15 @@ struct HertzMindlin {
     const double s_old2 = s0[0] * s0[0] + s0[1] * s0[1] + s0[2] * s0[2];
     const double s2 = s[0] * s[0] + s[1] * s[1] + s[2] * s[2];
     // Both sides of each select are computed (no speculation needed to vectorise); x 1.0 is exact.
-    const double rot_full = std::sqrt(s_old2 / s2);
-    const double rot = ((s2 > 0.0) & (s2 != s_old2)) ? rot_full : 1.0;
+    const bool turn = (s2 > 0.0) & (s2 != s_old2);
+    const double rot = std::sqrt((turn ? s_old2 : 1.0) / (turn ? s2 : 1.0));
     const double vn = vr[0] * n[0] + vr[1] * n[1] + vr[2] * n[2];
     const double ksdt = ks * dt;
     for (int c = 0; c < 3; ++c) s[c] = s[c] * rot - ksdt * (vr[c] - vn * n[c]);  // dF_s = -k_s du_s
     const double cap = mu * fn;               // Coulomb
     const double sn2 = s[0] * s[0] + s[1] * s[1] + s[2] * s[2];
     const bool sliding = sn2 > cap * cap;
-    const double slip = cap / std::sqrt(sn2);
-    const double scale = sliding ? slip : 1.0;
+    const double scale = (sliding ? cap : 1.0) / std::sqrt(sliding ? sn2 : 1.0);
     for (int c = 0; c < 3; ++c) s[c] *= scale;
     return sliding;
   }
