@@ -239,17 +239,20 @@ void Simulation::build_neighbours() {
   // Cell list over the box spanned by the walls (grains slightly outside are clamped to edge cells).
   double rmax = 0;
   for (size_t k = 0; k < n; ++k) rmax = std::max(rmax, p.r[k]);
-  const double cell = 2 * rmax + skin_;
+  // Cells of half the largest cutoff: with a wide grading (fines of a quarter of rmax) a grain need only scan
+  // the cells within its own reach r_i + rmax + skin, about a quarter of the 27 cells of size 2 rmax + skin.
+  const double cell = 0.5 * (2 * rmax + skin_);
   std::array<int, 3> nc;
   std::array<double, 3> lo;
   for (int a = 0; a < 3; ++a) {
     lo[a] = wall_pos[2 * a];
     nc[a] = std::max(1, std::min(512, (int)std::floor(length(a) / cell)));
   }
-  auto cidx = [&](const Vec3& x, int a) {
-    const int c = (int)std::floor((x[a] - lo[a]) / length(a) * nc[a]);
+  auto cell_of = [&](double x, int a) {  // monotone in x
+    const int c = (int)std::floor((x - lo[a]) / length(a) * nc[a]);
     return std::clamp(c, 0, nc[a] - 1);
   };
+  auto cidx = [&](const Vec3& x, int a) { return cell_of(x[a], a); };
   const size_t ncell = (size_t)nc[0] * nc[1] * nc[2];
   std::vector<uint32_t> cstart(ncell + 1, 0), cpart(n), pc(n);
   for (size_t k = 0; k < n; ++k) {
@@ -299,16 +302,16 @@ void Simulation::build_neighbours() {
     for (size_t i = i0; i < i1; ++i) {
       hi.clear();
       lo_.clear();
-      const int cx = cidx(p.x[i], 0), cy = cidx(p.x[i], 1), cz = cidx(p.x[i], 2);
-      const int x0 = std::max(cx - 1, 0), x1 = std::min(cx + 1, nc[0] - 1);
       const double xi = p.x[i][0], yi = p.x[i][1], zi = p.x[i][2], ri = p.r[i], skin = skin_;
+      // Reach: every partner passing the test below lies within r_i + rmax + skin on each axis (margin for
+      // round-off; the test alone decides, so the margin changes no list).
+      const double reach = (ri + rmax + skin) * (1 + 1e-9);
+      const int x0 = cell_of(xi - reach, 0), x1 = cell_of(xi + reach, 0);
+      const int y0 = cell_of(yi - reach, 1), y1 = cell_of(yi + reach, 1);
+      const int z0 = cell_of(zi - reach, 2), z1 = cell_of(zi + reach, 2);
       const uint64_t idi = p.id[i];
-      for (int dz = -1; dz <= 1; ++dz) {
-        const int z = cz + dz;
-        if (z < 0 || z >= nc[2]) continue;
-        for (int dy = -1; dy <= 1; ++dy) {
-          const int y = cy + dy;
-          if (y < 0 || y >= nc[1]) continue;
+      for (int z = z0; z <= z1; ++z) {
+        for (int y = y0; y <= y1; ++y) {
           const size_t row = nc[0] * ((size_t)y + nc[1] * (size_t)z);
           const uint32_t e0 = cstart[row + x0], e1 = cstart[row + x1 + 1];
           for (uint32_t e = e0; e < e1; ++e) {
