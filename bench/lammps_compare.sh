@@ -9,9 +9,9 @@
 set -eu
 build=${1:?build dir}; steps=${2:-5000}; reps=${3:-3}; skin=1e-5
 work=$(mktemp -d); trap 'rm -rf "$work"' EXIT
-# Each rep: 1 and 2 threads with the CPU's fastest pair kernel, then 1 thread with the AVX2 and the baseline
+# Each rep: 1 and 2 threads with the default pair kernel, then 1 thread with the AVX-512 and the baseline
 # (x86-64-v2) kernels, for the gain of vectorisation (skipped where the CPU lacks them).
-tl=""; i=0; while [ $i -lt "$reps" ]; do tl="$tl 1 2 1:avx2 1:baseline"; i=$((i+1)); done
+tl=""; i=0; while [ $i -lt "$reps" ]; do tl="$tl 1 2 1:avx512 1:baseline"; i=$((i+1)); done
 # shellcheck disable=SC2086
 "$build/tests/crushprobe_lammps_compare" "$work/packing.data" "$steps" "$skin" $tl | tee "$work/cp.txt"
 G=3e9; nu=0.3; mu=0.35

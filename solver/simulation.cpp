@@ -35,9 +35,11 @@ bool kernel_isa_supported(KernelIsa isa) {
   }
 }
 
+// AVX2 first: on the Xeon (Sapphire Rapids class) this was measured on, the 512-bit copy ran about 10 %
+// slower than the 256-bit one (bench/lammps_compare.sh prints both); AVX-512 stays selectable.
 KernelIsa best_kernel_isa() {
-  if (kernel_isa_supported(KernelIsa::Avx512)) return KernelIsa::Avx512;
   if (kernel_isa_supported(KernelIsa::Avx2)) return KernelIsa::Avx2;
+  if (kernel_isa_supported(KernelIsa::Avx512)) return KernelIsa::Avx512;
   return KernelIsa::Baseline;
 }
 

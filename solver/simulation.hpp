@@ -21,7 +21,7 @@ const char* to_string(ModelMode m);
 ModelMode model_mode_from_string(const std::string& s);  // throws InputError
 
 // Instruction set of the vectorised pair loop. Every variant gives the same bits (IEEE lane arithmetic, no
-// contraction); the fastest the CPU has is the default.
+// contraction); the default is best_kernel_isa().
 enum class KernelIsa { Baseline, Avx2, Avx512 };
 const char* to_string(KernelIsa isa);
 bool kernel_isa_supported(KernelIsa isa);
