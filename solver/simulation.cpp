@@ -483,6 +483,8 @@ struct KernelArgs {
   double* over;       // overlap U per pair (0: not in contact)
 };
 
+// One material: the pair parameters are the same for every contact (no gathers of materials and parameters).
+template <bool kOneMaterial>
 [[gnu::always_inline]] inline void pair_kernel_body(const KernelArgs& A, size_t k0, size_t k1, double* __restrict out) {
   const uint32_t* __restrict pi = A.pi;
   const uint32_t* __restrict pj = A.pj;
@@ -517,7 +519,7 @@ struct KernelArgs {
     const double cxn[3] = {c[1] * n[2] - c[2] * n[1], c[2] * n[0] - c[0] * n[2], c[0] * n[1] - c[1] * n[0]};
     double vr[3];
     for (int a = 0; a < 3; ++a) vr[a] = V[bi + a] - V[bj + a] - cxn[a];
-    const uint32_t bp = 3 * ((uint32_t)mat[pi[k]] * nm + (uint32_t)mat[pj[k]]);
+    const uint32_t bp = kOneMaterial ? 0 : 3 * ((uint32_t)mat[pi[k]] * nm + (uint32_t)mat[pj[k]]);
     const double s0[3] = {shear[3 * k], shear[3 * k + 1], shear[3 * k + 2]};
     double s[3], fn, kn;
     const bool sl = HertzMindlin::lanes(n, U, Rstar, vr, s0, pp[bp], pp[bp + 1], pp[bp + 2], dt, s, fn, kn);
@@ -534,20 +536,25 @@ struct KernelArgs {
   }
 }
 // One compiled copy per instruction set; the same source, so the same bits (tests/test_invariance.cpp).
+template <bool kOne>
 __attribute__((target("avx512f,prefer-vector-width=512"))) void pair_kernel_avx512(const KernelArgs& A, size_t k0,
                                                                                       size_t k1, double* out) {
-  pair_kernel_body(A, k0, k1, out);
+  pair_kernel_body<kOne>(A, k0, k1, out);
 }
+template <bool kOne>
 __attribute__((target("avx2"))) void pair_kernel_avx2(const KernelArgs& A, size_t k0, size_t k1, double* out) {
-  pair_kernel_body(A, k0, k1, out);
+  pair_kernel_body<kOne>(A, k0, k1, out);
 }
-void pair_kernel_base(const KernelArgs& A, size_t k0, size_t k1, double* out) { pair_kernel_body(A, k0, k1, out); }
+template <bool kOne>
+void pair_kernel_base(const KernelArgs& A, size_t k0, size_t k1, double* out) {
+  pair_kernel_body<kOne>(A, k0, k1, out);
+}
 using PairKernel = void (*)(const KernelArgs&, size_t, size_t, double*);
-PairKernel kernel_for(KernelIsa isa) {
+PairKernel kernel_for(KernelIsa isa, bool one_material) {
   switch (isa) {
-    case KernelIsa::Avx512: return pair_kernel_avx512;
-    case KernelIsa::Avx2: return pair_kernel_avx2;
-    default: return pair_kernel_base;
+    case KernelIsa::Avx512: return one_material ? pair_kernel_avx512<true> : pair_kernel_avx512<false>;
+    case KernelIsa::Avx2: return one_material ? pair_kernel_avx2<true> : pair_kernel_avx2<false>;
+    default: return one_material ? pair_kernel_base<true> : pair_kernel_base<false>;
   }
 }
 }  // namespace
@@ -576,7 +583,7 @@ void Simulation::forces_and_integrate(bool integrate) {
   const double delta = prm.damping, h = dt, gz = prm.gravity, ds = prm.density_scale;
   double maxd2 = 0;
   constexpr size_t kOwnerChunk = 64;
-  const PairKernel kernel = kernel_for(kernel_isa_);
+  const PairKernel kernel = kernel_for(kernel_isa_, nm == 1);
   static_assert(sizeof(InContrib) == 6 * sizeof(double));
   static_assert(sizeof(HertzMindlin::Params) == 3 * sizeof(double));  // read as {Estar, Gstar, mu} triples
   static_assert(sizeof(Vec3) == 3 * sizeof(double));

@@ -70,42 +70,48 @@ TEST(Invariance, OneAndTwoThreadsBitIdentical) {
   for (int w = 0; w < 6; ++w) EXPECT_EQ(a.wall_pos[w], b.wall_pos[w]);
 }
 
-// The vectorised pair loop exists once per instruction set: each must give the bits of the scalar baseline.
-// Two materials (grains of every other id softer and rougher), so the per-pair parameter gather is exercised.
+// The vectorised pair loop exists once per instruction set and in two forms (one material: parameters
+// broadcast; several: gathered per pair): each must give the bits of the scalar baseline. In the
+// two-material case grains of every other id are softer and rougher.
 TEST(Invariance, PairKernelInstructionSetsBitIdentical) {
-  Simulation base = cp::testing::confined_specimen(300, 1e6, 14);
-  Material soft = base.materials[0];
-  soft.name = "soft";
-  soft.G *= 0.7;
-  soft.mu = 0.5;
-  base.materials.push_back(soft);
-  for (size_t k = 0; k < base.p.size(); ++k) base.p.mat[k] = (int)(base.p.id[k] % 2);
-  base.init();
-  Stage st;
-  st.axis[2].mode = AxisControl::Mode::Stress;
-  st.axis[2].target = 1.5e6;
-  st.ramp_steps = 500;
-  st.max_steps = 1500;
-  st.min_steps = 1500;
-  Simulation ref = base;
-  ref.set_kernel_isa(KernelIsa::Baseline);
-  ref.run_stage(st);
-  const State sr = ref.measure();
-  ASSERT_GT(sr.sliding, 0u) << "no sliding contact: the Coulomb branch is not exercised";
+  const Simulation confined = cp::testing::confined_specimen(300, 1e6, 14);
   int tested = 0;
-  for (KernelIsa isa : {KernelIsa::Avx2, KernelIsa::Avx512}) {
-    if (!kernel_isa_supported(isa)) continue;
-    ++tested;
-    Simulation s = base;
-    s.set_kernel_isa(isa);
-    s.run_stage(st);
-    for (size_t k = 0; k < s.p.size(); ++k)
-      for (int c = 0; c < 3; ++c) {
-        ASSERT_EQ(s.p.x[k][c], ref.p.x[k][c]) << to_string(isa);
-        ASSERT_EQ(s.p.w[k][c], ref.p.w[k][c]) << to_string(isa);
-      }
-    for (int w = 0; w < 6; ++w) EXPECT_EQ(s.wall_pos[w], ref.wall_pos[w]) << to_string(isa);
-    EXPECT_EQ(s.measure().sliding, sr.sliding);
+  for (bool two_materials : {false, true}) {
+    Simulation base = confined;
+    if (two_materials) {
+      Material soft = base.materials[0];
+      soft.name = "soft";
+      soft.G *= 0.7;
+      soft.mu = 0.5;
+      base.materials.push_back(soft);
+      for (size_t k = 0; k < base.p.size(); ++k) base.p.mat[k] = (int)(base.p.id[k] % 2);
+      base.init();
+    }
+    Stage st;
+    st.axis[2].mode = AxisControl::Mode::Stress;
+    st.axis[2].target = 1.5e6;
+    st.ramp_steps = 500;
+    st.max_steps = 1500;
+    st.min_steps = 1500;
+    Simulation ref = base;
+    ref.set_kernel_isa(KernelIsa::Baseline);
+    ref.run_stage(st);
+    const State sr = ref.measure();
+    ASSERT_GT(sr.sliding, 0u) << "no sliding contact: the Coulomb branch is not exercised";
+    for (KernelIsa isa : {KernelIsa::Avx2, KernelIsa::Avx512}) {
+      if (!kernel_isa_supported(isa)) continue;
+      ++tested;
+      Simulation s = base;
+      s.set_kernel_isa(isa);
+      s.run_stage(st);
+      for (size_t k = 0; k < s.p.size(); ++k)
+        for (int c = 0; c < 3; ++c) {
+          ASSERT_EQ(s.p.x[k][c], ref.p.x[k][c]) << to_string(isa) << " two materials " << two_materials;
+          ASSERT_EQ(s.p.w[k][c], ref.p.w[k][c]) << to_string(isa) << " two materials " << two_materials;
+        }
+      for (int w = 0; w < 6; ++w) EXPECT_EQ(s.wall_pos[w], ref.wall_pos[w]) << to_string(isa);
+      EXPECT_EQ(s.measure().sliding, sr.sliding);
+    }
   }
   if (tested == 0) GTEST_SKIP() << "CPU has neither AVX2 nor AVX-512: only the baseline kernel exists here";
 }
