@@ -665,7 +665,7 @@ void Simulation::forces_and_integrate(bool integrate) {
       wover_[c] = U;
     }
     // (implicit barrier: every pair and wall force is known)
-#pragma omp for schedule(static) reduction(max : maxd2)
+#pragma omp for schedule(static) reduction(max : maxd2) nowait  // the region's end is the barrier
     for (size_t k = 0; k < n; ++k) {
       // Fixed order (see the header): incoming pairs, own pairs, gravity, walls 0..5.
       Vec3 F = Vec3::Zero(), T = Vec3::Zero();
