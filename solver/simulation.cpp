@@ -465,9 +465,10 @@ static inline double sgn(double v) { return (v > 0) - (v < 0); }
 
 namespace {
 // The pair loop, flat over pairs [k0, k1) so that it vectorises across contacts (gathers of the two grains'
-// arrays; paper eqs 3-4 through HertzMindlin::lanes). Per pair it stores the new shear, and for the
-// gathers the force on the owner, n x s and the overlap; non-contacts store zeros. Cloned per instruction
-// set: lane arithmetic is IEEE and contraction is off, so every clone gives the same bits.
+// arrays; paper eqs 3-4 through HertzMindlin::lanes). Per pair it stores the new shear and the overlap, and
+// into the chunk's scratch the force on the owner, n x s, the overlap and the sliding flag; non-contacts store
+// zeros. Cloned per instruction set: lane arithmetic is IEEE and contraction is off, so every clone gives the
+// same bits.
 struct KernelArgs {
   const uint32_t* pi;
   const uint32_t* pj;
