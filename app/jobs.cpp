@@ -91,14 +91,14 @@ Simulation prepare_specimen(const JobConfig& c, HistoryWriter* hist) {
   comp.name = "compaction";
   comp.max_rate = c.confinement.max_rate;
   comp.ufr_tol = c.confinement.compaction_ufr;
-  comp.check_interval = c.progress_interval;
+  comp.check_interval = c.stage_check_interval();
   pg.begin(comp.name, comp.max_steps);
   StageResult r1 = sim.run_stage(comp, cb);
   fmt::print(stderr, "[compaction] {} after {} steps\n", r1.reason, r1.steps);
   Stage hold = isotropic_stage(P, -1, c.confinement.max_steps);
   hold.name = "hold";
   hold.ufr_tol = c.confinement.hold_ufr;
-  hold.check_interval = c.progress_interval;
+  hold.check_interval = c.stage_check_interval();
   pg.begin(hold.name, hold.max_steps);
   StageResult r2 = sim.run_stage(hold, cb);
   fmt::print(stderr, "[hold] {} after {} steps\n", r2.reason, r2.steps);

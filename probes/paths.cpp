@@ -63,7 +63,7 @@ std::vector<OedometerPoint> run_oedometer(Simulation& sim, CrushModel* crush, co
     leg.stop_stress = target;
     leg.stop_axis = 2;
     leg.max_steps = c.oedo.max_steps;
-    leg.check_interval = std::max<uint64_t>(1, c.progress_interval / 4);
+    leg.check_interval = std::max<uint64_t>(1, c.stage_check_interval() / 4);
     StageResult r1 = sim.run_stage(leg, record);
     // Hold: servo on z at the target until equilibrium.
     Stage hold;

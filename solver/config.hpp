@@ -1,6 +1,7 @@
 // Job files (TOML): every setting has an embedded default; unknown keys, wrong types and non-physical values
 // are rejected with "FILE: key 'a.b': what" (InputError) before anything is written.
 #pragma once
+#include <algorithm>
 #include <string>
 #include <vector>
 
@@ -48,7 +49,12 @@ struct JobConfig {
   GradingParams grading;
   bool oedometer = false;         // an [oedometer] section is present: the path precedes the probes
   OedometerConfig oedo;
-  uint64_t progress_interval = 2000;  // steps between progress lines / history rows
+  uint64_t progress_interval = 2000;  // steps between history rows (progress lines: at most one a second)
+  // Steps between a stage's completion checks (convergence, stop stress) and history rows: the progress
+  // interval, but never more than 2000 steps, so a large progress_interval cannot let a path run past its
+  // stop stress or a confinement past its convergence unchecked.
+  static constexpr uint64_t kMaxStageCheck = 2000;
+  uint64_t stage_check_interval() const { return std::min(progress_interval, kMaxStageCheck); }
   // Sections owned by later stages of the pipeline are kept as raw TOML text for their own parsers.
   std::string raw;
 };

@@ -39,6 +39,21 @@ TEST(Oedometer, PathReachesPointsWithFixedLateralWallsAndCrushes) {
   std::filesystem::remove_all(dir);
 }
 
+// A progress interval beyond the path's length must not switch off the stop-stress and hold checks
+// (it did: the leg ran on to 900 MPa).
+TEST(Oedometer, HugeProgressIntervalStillStopsAtThePoint) {
+  Simulation sim = cp::testing::confined_specimen(300, 1e6, 42);
+  JobConfig c = parse_config("[job]\nprogress_interval = 1000000000\n[oedometer]\npoints = [3e6]\nrate = 50.0\n",
+                             "t.toml");
+  ASSERT_EQ(c.stage_check_interval(), JobConfig::kMaxStageCheck);
+  const auto dir = std::filesystem::temp_directory_path() / "crushprobe_test_paths_huge";
+  std::filesystem::create_directories(dir);
+  const auto pts = run_oedometer(sim, nullptr, c, dir.string(), nullptr);
+  ASSERT_EQ(pts.size(), 1u);
+  EXPECT_NEAR(pts[0].row.sz / 3e6, 1.0, 0.02);  // servo hold within the default stress tolerance (1 %) + margin
+  std::filesystem::remove_all(dir);
+}
+
 // Paper §5 (Fig. 16a): a radial path holds eta = q/p and ends at p_stop (servo tolerance 1 % per axis).
 TEST(RadialPath, HoldsEtaAndStopsAtMeanStress) {
   Simulation sim = cp::testing::confined_specimen(300, 1e6, 42);
