@@ -9,6 +9,19 @@
 
 using namespace cp;
 
+namespace {
+// 1500 steps with sigma_z servo-ramped from 1 to 1.5 MPa, lateral walls fixed: contacts slide and rotate.
+Stage shear_stage() {
+  Stage st;
+  st.axis[2].mode = AxisControl::Mode::Stress;
+  st.axis[2].target = 1.5e6;
+  st.ramp_steps = 500;
+  st.max_steps = 1500;
+  st.min_steps = 1500;
+  return st;
+}
+}  // namespace
+
 TEST(Invariance, PermutingMemoryOrderChangesNothing) {
   Simulation a = cp::testing::confined_specimen(300, 1e6, 11);
   // Same state, particles stored in reverse order.
@@ -54,12 +67,7 @@ TEST(Invariance, OneAndTwoThreadsBitIdentical) {
   Simulation a = base, b = base;
   a.set_threads(1);
   b.set_threads(2);
-  Stage st;
-  st.axis[2].mode = AxisControl::Mode::Stress;
-  st.axis[2].target = 1.5e6;
-  st.ramp_steps = 500;
-  st.max_steps = 1500;
-  st.min_steps = 1500;
+  const Stage st = shear_stage();
   a.run_stage(st);
   b.run_stage(st);
   for (size_t k = 0; k < a.p.size(); ++k)
@@ -87,12 +95,7 @@ TEST(Invariance, PairKernelInstructionSetsBitIdentical) {
       for (size_t k = 0; k < base.p.size(); ++k) base.p.mat[k] = (int)(base.p.id[k] % 2);
       base.init();
     }
-    Stage st;
-    st.axis[2].mode = AxisControl::Mode::Stress;
-    st.axis[2].target = 1.5e6;
-    st.ramp_steps = 500;
-    st.max_steps = 1500;
-    st.min_steps = 1500;
+    const Stage st = shear_stage();
     Simulation ref = base;
     ref.set_kernel_isa(KernelIsa::Baseline);
     ref.run_stage(st);
