@@ -465,9 +465,8 @@ static inline double sgn(double v) { return (v > 0) - (v < 0); }
 
 namespace {
 // The pair loop, flat over pairs [k0, k1) so that it vectorises across contacts (gathers of the two grains'
-// arrays; paper eqs 3-4 through HertzMindlin::lanes). Per pair it stores the new shear and the overlap, and
-// into the chunk's scratch the force on the owner, n x s, the overlap and the sliding flag; non-contacts store
-// zeros. Cloned per instruction set: lane arithmetic is IEEE and contraction is off, so every clone gives the
+// arrays; paper eqs 3-4 through HertzMindlin::lanes). Per pair it stores the new shear, and into the chunk's
+// scratch the force on the owner, n x s, the overlap and the sliding flag; non-contacts store zeros. Cloned per instruction set: lane arithmetic is IEEE and contraction is off, so every clone gives the
 // same bits.
 struct KernelArgs {
   const uint32_t* pi;
@@ -481,7 +480,6 @@ struct KernelArgs {
   size_t nm;
   double dt;
   double* shear;      // 3 per pair
-  double* over;       // overlap U per pair (0: not in contact)
 };
 
 // One material: the pair parameters are the same for every contact (no gathers of materials and parameters).
@@ -496,7 +494,6 @@ template <bool kOneMaterial>
   const int32_t* __restrict mat = A.mat;
   const double* __restrict pp = &A.pp->Estar;  // Params = {Estar, Gstar, mu}
   double* __restrict shear = A.shear;
-  double* __restrict over = A.over;
   const uint32_t nm = (uint32_t)A.nm;
   const double dt = A.dt;
 #pragma GCC ivdep
@@ -532,7 +529,6 @@ template <bool kOneMaterial>
       o[3 + a] = in ? nxs[a] : 0.0;
     }
     o[6] = U;
-    over[k] = U;
     o[7] = (in & sl) ? 1.0 : 0.0;  // sliding (a byte store here would set the vector width by bytes)
   }
 }
@@ -589,7 +585,7 @@ void Simulation::forces_and_integrate(bool integrate) {
   static_assert(sizeof(HertzMindlin::Params) == 3 * sizeof(double));  // read as {Estar, Gstar, mu} triples
   static_assert(sizeof(Vec3) == 3 * sizeof(double));
   const KernelArgs ka{pi_.data(), pj_.data(), p.x.data()->data(), p.v.data()->data(), p.w.data()->data(), p.r.data(), p.mat.data(), pp_.data(), nm, dt_,
-                      pshear_.data()->data(), pover_.data()};
+                      pshear_.data()->data()};
 #ifdef _OPENMP
   scratch_.resize((size_t)std::max(1, omp_get_max_threads()));
 #else
@@ -610,9 +606,10 @@ void Simulation::forces_and_integrate(bool integrate) {
           const double rk = p.r[k];
           Vec3 Fo = Vec3::Zero(), To = Vec3::Zero();
           for (uint32_t q = pstart_[k]; q < pstart_[k + 1]; ++q) {
-            const double* o = out.data() + 8 * (size_t)(q - pstart_[gb]);  // f[3], n x s[3], U
+            const double* o = out.data() + 8 * (size_t)(q - pstart_[gb]);  // f[3], n x s[3], U, sliding
             InContrib& in = pin_[inslot_[q]];  // the partner's side, stored where its gather reads in order
             const double U = o[6];
+            pover_[q] = U;
             pslide_[q] = o[7] != 0.0;
             if (U <= 0) {
               // Exact no-ops in the partner's sums F -= f, T += tj, whatever their signs: +0 and -0.
@@ -670,7 +667,6 @@ void Simulation::forces_and_integrate(bool integrate) {
     for (size_t k = 0; k < n; ++k) {
       // Fixed order (see the header): incoming pairs, own pairs, gravity, walls 0..5.
       Vec3 F = Vec3::Zero(), T = Vec3::Zero();
-      const double rk = p.r[k];
       for (uint32_t e = instart_[k]; e < instart_[k + 1]; ++e) {  // in order, written by the owners
         const InContrib& in = pin_[e];
         for (int c = 0; c < 3; ++c) {

@@ -210,7 +210,7 @@ class Simulation {
   void transfer_histories(const std::vector<uint32_t>& old_start, const std::vector<uint32_t>& old_j,
                           const std::vector<Vec3>& old_shear);
   // One force evaluation (pairs, walls, gather) and, if integrate, the damped leapfrog update of the grains,
-  // in a single OpenMP parallel region (one fork and two barriers per step).
+  // in a single OpenMP parallel region (per step: one fork, one barrier, the join).
   void forces_and_integrate(bool integrate);
   void servo_and_move_walls();
   KernelIsa kernel_isa_ = best_kernel_isa();

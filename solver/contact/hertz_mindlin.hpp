@@ -5,7 +5,7 @@
 //         which is Mindlin's k_s = 8 G* a with G* = <G>/(2(2-<nu>)), a = sqrt(R* U).
 // The shear force is updated incrementally (dF_s = -k_s du_s, PFC), rotated into the current tangent plane
 // (magnitude kept, as LAMMPS granular does), and capped at mu F_n (Coulomb).
-// A pure function: (pair geometry, history, parameters) -> (force, new history). No loops, no globals.
+// A pure function: (pair geometry, history, parameters) -> (force, new history). No globals.
 #pragma once
 #include <cmath>
 
@@ -55,7 +55,8 @@ struct HertzMindlin {
     for (int c = 0; c < 3; ++c) s[c] = s0[c] - sn * n[c];
     const double s_old2 = s0[0] * s0[0] + s0[1] * s0[1] + s0[2] * s0[2];
     const double s2 = s[0] * s[0] + s[1] * s[1] + s[2] * s[2];
-    // Both sides of each select are computed (no speculation needed to vectorise); x 1.0 is exact.
+    // Selects pick the operands, so every lane divides finite numbers (no speculation needed to vectorise);
+    // where the select is false the factor is sqrt(1/1) = 1 and x 1.0 is exact.
     const bool turn = (s2 > 0.0) & (s2 != s_old2);
     const double rot = std::sqrt((turn ? s_old2 : 1.0) / (turn ? s2 : 1.0));
     const double vn = vr[0] * n[0] + vr[1] * n[1] + vr[2] * n[2];
