@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <fmt/core.h>
+
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -10,6 +12,7 @@
 
 #include "solver/io/history.hpp"
 #include "solver/io/lammps_io.hpp"
+#include "solver/io/vtu.hpp"
 #include "solver/specimen.hpp"
 #include "tests/test_util.hpp"
 
@@ -240,18 +243,34 @@ TEST(LammpsDump, FramesAppendAndParse) {
   EXPECT_THROW(write_lammps_dump(sim, "/nonexistent_dir_crushprobe/t.dump", true), InputError);
 }
 
-TEST(Vtk, PolydataHasAllArrays) {
-  Simulation sim = sample(20);
-  const fs::path f = scratch("s.vtk");
-  write_vtk(sim, f.string());
-  const std::string t = slurp(f);
-  EXPECT_EQ(t.rfind("# vtk DataFile Version 3.0\n", 0), 0u);
-  for (const char* s : {"DATASET POLYDATA", "POINTS 20 double", "VERTICES 20 40", "POINT_DATA 20", "SCALARS radius double 1",
-                        "SCALARS id vtktypeuint64 1", "VECTORS velocity double"})
-    EXPECT_NE(t.find(s), std::string::npos) << s;
-  EXPECT_THROW(write_vtk(sim, "/nonexistent_dir_crushprobe/s.vtk"), InputError);
-  for (const auto& e : fs::directory_iterator(f.parent_path()))
-    EXPECT_EQ(e.path().string().find(".tmp."), std::string::npos) << e.path();
+// VTU files and the .pvd series (solver/io/vtu.hpp) read back by meshio (Debian python3-meshio), as ParaView's
+// own reader would: counts, ids, radii, contact forces, wall stresses and event order survive the round trip.
+TEST(Vtu, FilesReadBackWithMeshio) {
+  Simulation sim = cp::testing::confined_specimen(100, 1e6, 5, 0.35, 300);
+  sim.compute_forces();
+  const fs::path dir = scratch("vtu");
+  fs::create_directories(dir);
+  std::vector<double> ratio(sim.p.size());
+  for (size_t k = 0; k < ratio.size(); ++k) ratio[k] = 0.01 * k;
+  write_vtu_particles(sim, (dir / "particles_0.vtu").string(), ratio);
+  write_vtu_contacts(sim, (dir / "contacts_0.vtu").string());
+  write_vtu_walls(sim, (dir / "walls_0.vtu").string());
+  std::vector<CrushEvent> ev(3);
+  for (int k = 0; k < 3; ++k) ev[k].id = 10 + k, ev[k].x = sim.p.x[k], ev[k].radius = sim.p.r[k], ev[k].force = 1.0 + k;
+  write_vtu_events(ev, (dir / "events.vtu").string());
+  PvdSeries series(dir.string(), "particles");
+  series.add(sim.time, "particles_0.vtu");
+  write_vtu_particles(sim, (dir / "particles_1.vtu").string());
+  series.add(sim.time + 1e-6, "particles_1.vtu");
+  size_t contacts = 0;
+  sim.for_each_contact([&](const Simulation::ContactView&) { ++contacts; });
+  ASSERT_GT(contacts, 0u);
+  const std::string cmd = "/usr/bin/python3 '" + std::string(CRUSHPROBE_SOURCE_DIR) + "/tests/read_vtu.py' '" + dir.string() + "' " +
+                          std::to_string(sim.p.size()) + " " + std::to_string(contacts) + " " +
+                          fmt::format("{:.17g}", sim.wall_stress(2));
+  EXPECT_EQ(std::system(cmd.c_str()), 0) << cmd;
+  EXPECT_THROW(write_vtu_walls(sim, "/nonexistent_dir_crushprobe/w.vtu"), InputError);
+  for (const auto& e : fs::directory_iterator(dir)) EXPECT_EQ(e.path().string().find(".tmp."), std::string::npos) << e.path();
 }
 
 // Per-contact dumps (LAMMPS dump local): the rows are the solver's contacts, F = F_n n + F_t, read back exactly.

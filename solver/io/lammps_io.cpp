@@ -337,29 +337,4 @@ std::vector<DumpFrame> read_lammps_dump(const std::string& path) {
   return frames;
 }
 
-void write_vtk(const Simulation& sim, const std::string& path) {
-  const Particles& p = sim.p;
-  const size_t n = p.size();
-  fmt::memory_buffer b;
-  auto out = std::back_inserter(b);
-  // Legacy format 3.0: read by every ParaView/VTK version; one vertex cell per point so that the points render.
-  fmt::format_to(out, "# vtk DataFile Version 3.0\ncrushprobe {} step {} time {:.17g} density_scale {:.17g}\nASCII\n",
-                 CRUSHPROBE_VERSION, sim.step_count, sim.time, sim.prm.density_scale);
-  fmt::format_to(out, "DATASET POLYDATA\nPOINTS {} double\n", n);
-  for (size_t k = 0; k < n; ++k) fmt::format_to(out, "{:.17g} {:.17g} {:.17g}\n", p.x[k][0], p.x[k][1], p.x[k][2]);
-  fmt::format_to(out, "VERTICES {} {}\n", n, 2 * n);
-  for (size_t k = 0; k < n; ++k) fmt::format_to(out, "1 {}\n", k);
-  fmt::format_to(out, "POINT_DATA {}\nSCALARS radius double 1\nLOOKUP_TABLE default\n", n);
-  for (size_t k = 0; k < n; ++k) fmt::format_to(out, "{:.17g}\n", p.r[k]);
-  fmt::format_to(out, "SCALARS id vtktypeuint64 1\nLOOKUP_TABLE default\n");
-  for (size_t k = 0; k < n; ++k) fmt::format_to(out, "{}\n", p.id[k]);
-  fmt::format_to(out, "SCALARS material int 1\nLOOKUP_TABLE default\n");
-  for (size_t k = 0; k < n; ++k) fmt::format_to(out, "{}\n", p.mat[k]);
-  fmt::format_to(out, "SCALARS generation int 1\nLOOKUP_TABLE default\n");
-  for (size_t k = 0; k < n; ++k) fmt::format_to(out, "{}\n", p.gen[k]);
-  fmt::format_to(out, "VECTORS velocity double\n");
-  for (size_t k = 0; k < n; ++k) fmt::format_to(out, "{:.17g} {:.17g} {:.17g}\n", p.v[k][0], p.v[k][1], p.v[k][2]);
-  io::write_text_atomic(path, fmt::to_string(b), "VTK file");
-}
-
 }  // namespace cp

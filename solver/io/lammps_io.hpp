@@ -5,7 +5,7 @@
 //   density x density_scale x fragment scaling, or the grain's own Particles::rho), so LAMMPS integrates the
 //   same masses; read back as each atom's own density (LAMMPS's rule) unless asked to check it.
 //   Dumps: LAMMPS text dumps (OVITO reads them), %.17g, for particle-by-particle comparisons.
-//   VTK: legacy polydata points (ParaView).
+//   ParaView / meshio: solver/io/vtu.hpp (VTK XML UnstructuredGrid and .pvd series).
 // Velocities are crushprobe's half-step (leapfrog) values; forces/torques those of the last evaluation.
 #pragma once
 #include <array>
@@ -59,8 +59,5 @@ DumpFrame contact_frame(const Simulation& sim, ContactSet which = ContactSet::Pa
 
 // Frames of a LAMMPS text dump file; throws InputError("<path>:<line>: ...").
 std::vector<DumpFrame> read_lammps_dump(const std::string& path);
-
-// Legacy VTK polydata: points with radius, id, material, generation and velocity; replaced atomically.
-void write_vtk(const Simulation& sim, const std::string& path);
 
 }  // namespace cp
