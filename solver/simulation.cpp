@@ -649,6 +649,7 @@ void Simulation::advance() {
   ++step_count;
   time += dt;
   if (hook) hook->after_step(*this);
+  if (observer) observer(*this);
 }
 
 void Simulation::advance_prescribed() {
@@ -722,6 +723,7 @@ void Simulation::step() {
   ++step_count;
   time += dt;
   if (hook) hook->after_step(*this);
+  if (observer) observer(*this);
 }
 
 State Simulation::measure() const {

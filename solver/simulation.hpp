@@ -162,6 +162,10 @@ class Simulation {
   // Optional external force on each grain, a function of (id, time of the force evaluation), added after the
   // walls (LAMMPS fix addforce after fix wall/gran). Empty: none. Must be safe to call from several threads.
   std::function<Vec3(uint64_t id, double t)> external_force;
+  // Called after every step, after the hook (outputs at step intervals, solver/io/frames.hpp); it only reads,
+  // so a run is bit-identical with or without it. A copy of the Simulation (a probe branch) copies it too:
+  // reset it where branches must not share one output series.
+  std::function<void(const Simulation&)> observer;
   std::array<AxisControl, 3> control{};
   double friction_override = -1;
   double max_rate_override = -1;

@@ -228,8 +228,8 @@ void write_lammps_dump(const Simulation& sim, const std::string& path, bool appe
 }
 
 
-DumpFrame contact_frame(const Simulation& sim, ContactSet which) {
-  if (!sim.forces_current())
+DumpFrame contact_frame(const Simulation& sim, ContactSet which, bool last_step) {
+  if (!sim.forces_current() && !(last_step && sim.contact_lists_valid()))
     throw InputError("contact output: the grains moved since the last force evaluation (call compute_forces())");
   const Particles& p = sim.p;
   struct Row { uint64_t a, b; int wall; double fn; Vec3 ft; bool sliding; Vec3 h; double U; };
@@ -262,10 +262,10 @@ DumpFrame contact_frame(const Simulation& sim, ContactSet which) {
   return f;
 }
 
-void write_contact_dump(const Simulation& sim, const std::string& path, bool append, ContactSet which) {
+void write_contact_dump(const Simulation& sim, const std::string& path, bool append, ContactSet which, bool last_step) {
   DumpFrame f;
   try {
-    f = contact_frame(sim, which);
+    f = contact_frame(sim, which, last_step);
   } catch (const InputError& e) {
     throw InputError(path + ": " + e.what());
   }

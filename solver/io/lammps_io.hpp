@@ -53,9 +53,12 @@ struct DumpFrame {
 //          h the law's history (Simulation::law().history) as seen from id1, overlap U.
 //   Walls: ITEM: ENTRIES id wall fn ftx fty ftz sliding hx hy hz overlap   (wall 0..5 = 2 axis + side)
 // Rows in id order; %.17g. append as in write_lammps_dump.
+// last_step: also accept the forces of the step just taken (called from Simulation::observer: the forces of that
+// step's evaluation, the grains one drift |v| dt further on), provided no topology change came after it.
 enum class ContactSet { Pairs, Walls };
-void write_contact_dump(const Simulation& sim, const std::string& path, bool append, ContactSet which = ContactSet::Pairs);
-DumpFrame contact_frame(const Simulation& sim, ContactSet which = ContactSet::Pairs);  // the same rows, in memory
+void write_contact_dump(const Simulation& sim, const std::string& path, bool append, ContactSet which = ContactSet::Pairs,
+                        bool last_step = false);
+DumpFrame contact_frame(const Simulation& sim, ContactSet which = ContactSet::Pairs, bool last_step = false);  // the same rows
 
 // Frames of a LAMMPS text dump file; throws InputError("<path>:<line>: ...").
 std::vector<DumpFrame> read_lammps_dump(const std::string& path);

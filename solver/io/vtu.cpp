@@ -97,8 +97,8 @@ void write_vtu_particles(const Simulation& sim, const std::string& path, const s
   io::write_text_atomic(path, v.xml(), "VTU particle file");
 }
 
-void write_vtu_contacts(const Simulation& sim, const std::string& path) {
-  if (!sim.forces_current())
+void write_vtu_contacts(const Simulation& sim, const std::string& path, bool last_step) {
+  if (!sim.forces_current() && !(last_step && sim.contact_lists_valid()))
     throw InputError(path + ": contact output: the grains moved since the last force evaluation (call compute_forces())");
   const Particles& p = sim.p;
   VtuPiece v;

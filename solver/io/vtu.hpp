@@ -17,7 +17,8 @@ namespace cp {
 
 // strength_ratio: per grain in memory order (e.g. CrushModel::worst_contacts(sim, false)[k].ratio), or empty.
 void write_vtu_particles(const Simulation& sim, const std::string& path, const std::vector<double>& strength_ratio = {});
-void write_vtu_contacts(const Simulation& sim, const std::string& path);
+// last_step: as write_contact_dump's (solver/io/lammps_io.hpp).
+void write_vtu_contacts(const Simulation& sim, const std::string& path, bool last_step = false);
 void write_vtu_walls(const Simulation& sim, const std::string& path);
 void write_vtu_events(const std::vector<CrushEvent>& events, const std::string& path);
 
