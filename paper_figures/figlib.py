@@ -1,11 +1,16 @@
 """Shared helpers of the paper_figures scripts (not a figure): reading crushprobe's results tables, Rendulic
 angles, the truncated-cosine fit model and the response-envelope drawing used by Fig. 6 and Fig. 17.
 
-crushprobe's tables (probes/results_table.cpp) are CSV files with '# key: value' comment lines (the HDF5
-attributes) above one header line of column names; values are written with %.17g, NaN as 'nan'."""
+crushprobe's tables (probes/results_table.cpp, docs/outputs.md) are read by crushprobe_io.py: a CSV with one
+header line (values %.17g, NaN as 'nan') and a JSON sidecar with the attributes and units."""
 import math
+import os
+import sys
 
 import numpy as np
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import crushprobe_io  # noqa: E402
 
 # Rendulic plane (paper eqs 8-10): de_r = sqrt(2) de_x, alpha = atan2(de_z, de_r) in [0, 360).
 # Purely volumetric: de_x = de_z -> alpha = atan(1/sqrt 2); purely deviatoric: de_z + 2 de_x = 0.
@@ -14,18 +19,8 @@ DEVIATORIC_DEG = (180 - math.degrees(math.atan(math.sqrt(2.0))), 360 - math.degr
 
 
 def read_table(path):
-    """(structured array, {attr: value}) of a crushprobe CSV table; always at least 1-D."""
-    attrs, skip = {}, 0
-    with open(path, encoding="utf-8") as f:
-        for line in f:
-            if not line.startswith("#"):
-                break
-            skip += 1
-            key, _, value = line[1:].partition(":")
-            attrs[key.strip()] = value.strip()
-    # skip_header: with names=True, genfromtxt would otherwise take the first '# key: value' line as the header.
-    d = np.genfromtxt(path, delimiter=",", names=True, comments="#", skip_header=skip)
-    return np.atleast_1d(d), attrs
+    """(structured array, {attr: value}) of a crushprobe table (crushprobe_io.read_array); always at least 1-D."""
+    return crushprobe_io.read_array(path)
 
 
 def has(d, *names):

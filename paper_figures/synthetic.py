@@ -9,6 +9,7 @@ Usage: /usr/bin/python3 synthetic.py OUTDIR
   tables/<state>__<study>.csv (4 states x 1 study), table2.txt (`crushprobe table2` text) and
   oedometer_stdout.txt (the oedometer job's table)"""
 import math
+import json
 import os
 import sys
 
@@ -20,9 +21,11 @@ SQ2 = math.sqrt(2.0)
 def write_table(path, attrs, cols):
     os.makedirs(os.path.dirname(path), exist_ok=True)
     n = len(next(iter(cols.values())))
+    # as probes/results_table.cpp writes format 2: one header line, the attributes in a JSON sidecar
+    with open(path[:-4] + ".json", "w", encoding="utf-8") as f:
+        json.dump({"attributes": dict(attrs, format="crushprobe-table", format_version="2"),
+                   "columns": [{"name": c, "unit": "", "type": "float64", "description": ""} for c in cols]}, f)
     with open(path, "w", encoding="utf-8") as f:
-        for k in sorted(attrs):
-            f.write(f"# {k}: {attrs[k]}\n")
         f.write(",".join(cols) + "\n")
         for i in range(n):
             f.write(",".join(f"{float(v[i]):.17g}" for v in cols.values()) + "\n")

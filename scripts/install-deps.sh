@@ -4,7 +4,7 @@ set -euo pipefail
 pkgs=(build-essential cmake pkg-config git ca-certificates
       libeigen3-dev libhdf5-dev hdf5-tools libgsl-dev libgtest-dev libgmock-dev libbenchmark-dev
       libtomlplusplus-dev libcli11-dev libfmt-dev libspdlog-dev libopenmpi-dev openmpi-bin
-      lammps liblammps-dev python3-matplotlib python3-h5py python3-numpy python3-scipy python3-meshio)
+      lammps liblammps-dev python3-matplotlib python3-h5py python3-numpy python3-scipy python3-meshio python3-pandas)
 missing=()
 for p in "${pkgs[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

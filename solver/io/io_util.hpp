@@ -87,6 +87,7 @@ inline void check(herr_t r, const std::string& what) {
 template <class T> struct H5Type;
 template <> struct H5Type<double> { static hid_t mem() { return H5T_NATIVE_DOUBLE; } static hid_t file() { return H5T_IEEE_F64LE; } };
 template <> struct H5Type<uint64_t> { static hid_t mem() { return H5T_NATIVE_UINT64; } static hid_t file() { return H5T_STD_U64LE; } };
+template <> struct H5Type<int64_t> { static hid_t mem() { return H5T_NATIVE_INT64; } static hid_t file() { return H5T_STD_I64LE; } };
 template <> struct H5Type<int32_t> { static hid_t mem() { return H5T_NATIVE_INT32; } static hid_t file() { return H5T_STD_I32LE; } };
 
 inline H5 group_create(hid_t loc, const std::string& name) {

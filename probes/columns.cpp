@@ -1,0 +1,129 @@
+#include "probes/columns.hpp"
+
+#include <regex>
+
+namespace cp {
+
+const std::vector<ColumnInfo>& column_dictionary() {
+  // Strains compression positive; the Rendulic radial component dr = sqrt(2)/2 (dx + dy) (paper eqs 9-10).
+  static const std::vector<ColumnInfo> d = {
+      // probes and envelopes (envelope.csv, campaign tables)
+      {"alpha_sigma_deg", "deg", false, "direction of the stress probe in the Rendulic plane (paper Fig. 3a)"},
+      {"dsigma_[xyz]", "Pa", false, "stress increment of the probe on that axis"},
+      // (names that a <m> pattern below would also match come first)
+      {"eq15_error", "-", false, "|de_ref - de_ep - de_pure| / |de_ref| in the Rendulic plane (paper eq. 15)"},
+      {"de_ratio_ref_e", "-", false, "|de_ref| / |de_e|: the probe's strain relative to the elastic one (paper Fig. 13)"},
+      {"events_fraction_ref", "-", false, "crushing events of the reference probe per grain of the state"},
+      {"avalanche_ref", "1", true, "1 if more than 1 % of the grains broke in the reference probe"},
+      {"de_[xyz]_<m>", "-", false, "strain increment of the probe of model <m> on that axis"},
+      {"de_[rz]_<m>", "-", false, "Rendulic strain increment of model <m>; pu = plastic-uncrushable (ep - e), pc = plastic-"
+                                  "crushing (ref - ep, eq. 16), pc_lu = crushing residual of the load-unload probes (eq. 13)"},
+      {"alpha_de_<m>_deg", "deg", false, "direction of the strain increment of model <m> in the Rendulic plane"},
+      {"events_<m>", "1", true, "crushing events during the probe of model <m>"},
+      {"mass_lost_<m>", "-", false, "solid mass lost in splits during the probe, as a fraction of the solid mass"},
+      {"equilibrated_<m>", "1", true, "1 if the probe ended in equilibrium (stress error and unbalanced force within tolerance)"},
+      {"overshoot_<m>", "1", true, "1 if the probe's stress passed its target by more than the stop band"},
+      {"steps_<m>", "1", true, "time steps the probe took"},
+      {"residual_[rz]_<m>", "-", false, "Rendulic residual strain after load and unload (paper §3.2)"},
+      {"unload_events_<m>", "1", true, "crushing events during the unloading half of a load-unload probe"},
+      // envelope_summary.csv
+      {"component", "1", true, "0 total, 1 elastic, 2 plastic-uncrushable, 3 plastic-crushing (names in the attributes)"},
+      {"fit_A", "-", false, "truncated-cosine fit |de| = A cos(alpha - alpha0) + B: amplitude"},
+      {"fit_A_err", "-", false, "standard error of fit_A"},
+      {"fit_alpha0_deg", "deg", false, "truncated-cosine fit: direction of the largest strain"},
+      {"fit_alpha0_err_deg", "deg", false, "standard error of fit_alpha0_deg"},
+      {"fit_B", "-", false, "truncated-cosine fit: offset"},
+      {"fit_B_err", "-", false, "standard error of fit_B"},
+      {"flow_direction_deg", "deg", false, "mean direction of the component's strain increments over the probes (flow)"},
+      {"flow_scatter_deg", "deg", false, "standard deviation of those directions"},
+      {"flow_probes_used", "1", true, "probes with a nonzero strain of that component"},
+      // paths (oedometer_path.csv, radial paths) and triaxial.csv
+      {"s[xyz]", "Pa", false, "wall stress on that axis (compression positive)"},
+      {"e[xyz]", "-", false, "strain on that axis from the reference lengths (compression positive)"},
+      {"porosity", "-", false, "porosity of the retained spheres"},
+      {"porosity_mc", "-", false, "porosity with the mass lost in splits counted as solid (fines filling voids, paper §2.4)"},
+      {"grading_index", "-", false, "grading index I_G (Einav), retained grains plus the fractal complement of the lost mass"},
+      {"particles", "1", true, "number of grains"},
+      {"events", "1", true, "crushing events: cumulative on a path, since the probe's start in probe histories"},
+      {"ea", "-", false, "axial strain (compression positive)"},
+      {"ev", "-", false, "volumetric strain 1 - V/V0 (compression positive)"},
+      {"q", "Pa", false, "deviatoric stress s1 - s3"},
+      {"p", "Pa", false, "mean stress (s1 + 2 s3) / 3"},
+      {"s1", "Pa", false, "axial stress"},
+      {"s3", "Pa", false, "lateral (cell) stress, the mean of the two lateral walls"},
+      {"q_over_p", "-", false, "stress ratio q / p"},
+      {"phi_mob_deg", "deg", false, "mobilised friction angle asin((s1 - s3) / (s1 + s3))"},
+      // crushing events and per-grain tables
+      {"step", "1", true, "time step (from the run's start; from the probe's start in probe tables)"},
+      {"time", "s", false, "simulated time"},
+      {"id", "1", true, "grain id (LAMMPS files add 1)"},
+      {"generation", "1", true, "breakage generation: 0 original grains, 1 their fragments, ..."},
+      {"[xyz]", "m", false, "grain centre"},
+      {"radius", "m", false, "grain radius"},
+      {"force", "N", false, "the contact force that broke the grain (paper eq. 5)"},
+      {"limit_force", "N", false, "the grain's limit force at that contact (paper eqs 1, 6-7)"},
+      {"mass_lost", "kg", false, "solid mass removed by the split (the 1 -> 14 pattern keeps 10.6 % less than the mother)"},
+      {"order", "1", true, "breakage order within its probe (1 = first)"},
+      {"model", "1", true, "probe model: 0 reference, 1 non-crushable, 2 elastic"},
+      {"d", "-", false, "proximity: proportional increase of all contact forces that breaks the grain, 1/max_c(F_c/F_lim,c) - 1; "
+                        "in gsd tables the sieve size [m]"},
+      {"ratio", "-", false, "max over the grain's contacts of F_c / F_lim,c (paper eqs 1, 5-7)"},
+      // gsd_*.csv
+      {"passing", "-", false, "mass fraction finer than d: retained grains plus the lost mass on its fractal complement"},
+      {"passing_retained", "-", false, "mass fraction finer than d among the retained grains alone"},
+      {"passing_limit", "-", false, "the limiting fractal grading (d / d_max)^(3 - D)"},
+  };
+  return d;
+}
+
+namespace {
+std::regex to_regex(const std::string& pattern) {
+  std::string r;
+  for (size_t k = 0; k < pattern.size(); ++k) {
+    if (pattern.compare(k, 3, "<m>") == 0) {
+      r += "[a-z][a-z0-9_]*?";
+      k += 2;
+    } else if (pattern[k] == '[') {
+      const size_t e = pattern.find(']', k);
+      r += pattern.substr(k, e - k + 1);
+      k = e;
+    } else {
+      r += std::isalnum((unsigned char)pattern[k]) || pattern[k] == '_' ? std::string(1, pattern[k]) : "\\" + std::string(1, pattern[k]);
+    }
+  }
+  return std::regex(r);
+}
+}  // namespace
+
+std::optional<ColumnInfo> find_column(const std::string& name) {
+  static const std::vector<std::regex> re = [] {
+    std::vector<std::regex> v;
+    for (const auto& c : column_dictionary()) v.push_back(to_regex(c.pattern));
+    return v;
+  }();
+  const auto& d = column_dictionary();
+  for (size_t k = 0; k < d.size(); ++k)
+    if (std::regex_match(name, re[k])) return d[k];
+  return std::nullopt;
+}
+
+std::string columns_markdown() {
+  std::string s =
+      "# Result tables: the columns\n\n"
+      "Generated from `probes/columns.cpp` (the table that writes the files; `tests/test_columns.cpp` checks that this\n"
+      "file is current: rerun it with `CRUSHPROBE_UPDATE_DOCS=1` after a change). Every table is written three ways:\n"
+      "`<stem>.csv` (a plain header line, read by numpy `genfromtxt(names=True)` and pandas `read_csv` with default\n"
+      "options), `<stem>.json` (the table's metadata, and each column's unit and meaning) and `<stem>.h5` (one dataset\n"
+      "per column with `units` and `description` attributes; counts, ids, steps and flags as int64; file attributes\n"
+      "`format`, `format_version`, `crushprobe_version` and the table's own). `paper_figures/crushprobe_io.py` reads any\n"
+      "of them into pandas with the units.\n\n"
+      "Strains are compression positive; the Rendulic radial component is dr = sqrt(2)/2 (dx + dy) (paper eqs 9-10).\n"
+      "Model tags `<m>`: `ref` reference, `ep` non-crushable, `e` elastic, `pu` plastic-uncrushable, `pc`\n"
+      "plastic-crushing, and the campaign's load-unload and pure-crushing tags.\n\n"
+      "| column | unit | type | meaning |\n|---|---|---|---|\n";
+  for (const auto& c : column_dictionary())
+    s += "| `" + c.pattern + "` | " + c.unit + " | " + (c.integer ? "int64" : "float64") + " | " + c.description + " |\n";
+  return s;
+}
+
+}  // namespace cp
