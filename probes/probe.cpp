@@ -1,5 +1,8 @@
 #include "probes/probe.hpp"
 
+#include <fmt/format.h>
+
+#include <chrono>
 #include <cmath>
 
 namespace cp {
@@ -53,7 +56,16 @@ void drive_stress_path(Simulation& sim, const ProbeSpec& spec, const std::array<
   ramp.min_steps = ramp.max_steps = spec.ramp_steps;
   ramp.check_interval = std::max<uint64_t>(1, spec.check_interval / 5);
   const uint64_t ev0 = sim.hook ? sim.hook->event_count() : 0;
+  using clock = std::chrono::steady_clock;
+  auto last_beat = clock::now();
   auto track = [&](const Simulation& s, const State& m) {
+    if (spec.heartbeat_s > 0 && std::chrono::duration<double>(clock::now() - last_beat).count() >= spec.heartbeat_s) {
+      last_beat = clock::now();
+      double err = 0;
+      for (int a = 0; a < 3; ++a) err = std::max(err, std::abs(m.stress[a] - s.control[a].target) / dnorm);
+      fmt::print(stderr, "[probe {:.2f} deg {}] step {} (t = {:.4e} s)  stress error {:.1f} % of |ds|  ufr {:.1e}  events {}\n", spec.alpha_deg,
+                 to_string(s.prm.mode), s.step_count - step0, m.time, 100 * err, m.ufr, s.hook ? s.hook->event_count() - ev0 : 0);
+    }
     r.history.push_back({m.time, m.stress[0], m.stress[1], m.stress[2], s.hook ? double(s.hook->event_count() - ev0) : 0.0});
     r.sliding_contacts_max = std::max(r.sliding_contacts_max, m.sliding);
     for (int a = 0; a < 3; ++a)
@@ -103,6 +115,13 @@ ProbeResult run_probe(const Simulation& start, const ProbeSpec& spec, ModelMode 
   std::unique_ptr<StepHook> hook = crush ? crush->clone() : nullptr;
   sim.hook = hook.get();
   sim.prm.mode = mode;
+  sim.observer = nullptr;  // the start state's outputs are not this probe's
+  std::unique_ptr<FrameWriter> frames;
+  if (spec.frames.any() && !spec.frames_dir.empty()) {
+    frames = std::make_unique<FrameWriter>(spec.frames_dir, fmt::format("probe_{:06.2f}_{}", spec.alpha_deg, to_string(mode)), spec.frames);
+    frames->attach(sim);
+    frames->snapshot(sim);
+  }
   ProbeResult r;
   r.alpha_deg = spec.alpha_deg;
   r.convention = spec.convention;
@@ -119,6 +138,13 @@ ProbeResult run_probe(const Simulation& start, const ProbeSpec& spec, ModelMode 
   std::array<double, 3> to;
   for (int a = 0; a < 3; ++a) to[a] = s0.stress[a] + r.dsigma[a];
   drive_stress_path(sim, spec, s0.stress, to, dnorm, r);
+  if (frames) {
+    frames->snapshot(sim);
+    if (const auto* cm = dynamic_cast<const CrushModel*>(hook.get())) {
+      std::vector<CrushEvent> ev(cm->events().begin() + std::min(ids0, cm->events().size()), cm->events().end());
+      frames->write_events(ev);
+    }
+  }
   if (hook) {
     r.crush_events = hook->event_count() - ev0;
     r.mass_lost_fraction = mass0 > 0 ? (hook->mass_lost() - ml0) / mass0 : 0;

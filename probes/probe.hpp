@@ -3,6 +3,7 @@
 // versions of the identical state. A probe is the solver given data: a ModelMode and a two-stage program
 // (stress ramp under servo control, then a hold until equilibrium).
 #pragma once
+#include "solver/io/frames.hpp"
 #include <array>
 #include <string>
 #include <vector>
@@ -25,6 +26,11 @@ struct ProbeSpec {
   double ufr_tol = 5e-3;
   double strain_rate_tol = 0.02;   // |d(strain)| over one check interval, relative to the probe's |de|
   uint64_t check_interval = 500;
+  // Outputs (issue 16): a progress line every heartbeat_s seconds of wall-clock while the probe runs (0 = none),
+  // so that no long probe is silent; frames of the probe (solver/io/frames.hpp) into frames_dir when any.
+  double heartbeat_s = 0;
+  FrameSpec frames;
+  std::string frames_dir;
 };
 
 struct ProbeResult {

@@ -12,6 +12,7 @@
 #include <sstream>
 
 #include "solver/io/frames.hpp"
+#include "probes/probe.hpp"
 #include "solver/io/lammps_io.hpp"
 #include "tests/test_util.hpp"
 
@@ -118,4 +119,30 @@ TEST(Frames, LammpsRerunReadsTheDump) {
     // round-off: LAMMPS sums m x in its own order over 150 grains (a few 1e-16 of the coordinates)
     EXPECT_NEAR(rows[f].second, mx / mt, 1e-13 * std::abs(mx / mt) + 1e-18) << "frame " << f;
   }
+}
+
+// A probe with [output] frames writes its own series (start, every N steps, end) and, with a heartbeat, says
+// where it is while it runs; its result is the same as without either.
+TEST(Frames, ProbeWritesItsOwnSeriesAndHeartbeat) {
+  const fs::path dir = scratch("probe");
+  const Simulation start = cp::testing::confined_specimen(150, 1e6, 5, 0.35, 300);
+  ProbeSpec spec;
+  spec.alpha_deg = 90;
+  spec.ramp_steps = 400;
+  spec.check_interval = 200;
+  spec.max_hold_steps = 2000;
+  const ProbeResult plain = run_probe(start, spec, ModelMode::Reference, nullptr);
+  spec.frames = FrameSpec{200, 200, true, true};
+  spec.frames_dir = dir.string();
+  spec.heartbeat_s = 1e-9;
+  ::testing::internal::CaptureStderr();
+  const ProbeResult framed = run_probe(start, spec, ModelMode::Reference, nullptr);
+  const std::string err = ::testing::internal::GetCapturedStderr();
+  EXPECT_EQ(plain.dstrain, framed.dstrain);
+  EXPECT_EQ(plain.steps, framed.steps);
+  EXPECT_NE(err.find("[probe 90.00 deg reference] step"), std::string::npos) << err;
+  const auto frames = read_lammps_dump((dir / "probe_090.00_reference.dump").string());
+  EXPECT_EQ(frames.size(), 2 + plain.steps / 200 - (plain.steps % 200 == 0 ? 1 : 0));  // start, every 200, end
+  EXPECT_TRUE(fs::exists(dir / "probe_090.00_reference_particles.pvd"));
+  EXPECT_TRUE(fs::exists(dir / "probe_090.00_reference_contacts.pvd"));
 }
