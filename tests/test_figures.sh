@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # paper_figures/ scripts on synthetic crushprobe outputs (paper_figures/synthetic.py writes files with the exact
-# names, comment headers and columns crushprobe writes): every plot script must produce a non-empty PNG and
+# names, columns and JSON sidecars crushprobe writes): every plot script must produce a non-empty PNG and
 # table2.py its Markdown tables. Debian's /usr/bin/python3 (matplotlib, numpy, h5py). About 10 s.
 set -euo pipefail
 PY=/usr/bin/python3
@@ -29,6 +29,8 @@ export MPLBACKEND=Agg MPLCONFIGDIR="$T/mpl"
   --label mid --label large; png "$T/history.png"
 "$PY" "$FIG/plot_proximity.py" "$T/mid/proximity_A.csv" "$T/proximity.png" --label A; png "$T/proximity.png"
 "$PY" "$FIG/plot_triaxial.py" "$T/tx/triaxial.csv" "$T/triaxial.png"; png "$T/triaxial.png"
+"$PY" "$FIG/plot_damping.py" 0.05="$T/env/envelope.csv" 0.6="$T/env/envelope.csv" "$T/damping.png" --alpha 90; png "$T/damping.png"
+[ "$(wc -l < "$T/damping.csv")" = 3 ] || fail "plot_damping.py: its CSV should hold a header and 2 rows"
 "$PY" "$FIG/plot_gsd.py" "$T/mid/gsd_start.csv" "$T/mid/gsd_A.csv" "$T/mid/gsd_B.csv" "$T/gsd.png" --retained; png "$T/gsd.png"
 /usr/bin/python3 -c "from PIL import Image; import sys; m = Image.open(sys.argv[1]).text; assert 'Source' in m, m" "$T/triaxial.png" \
   || fail "provenance missing from the PNG metadata"
