@@ -27,7 +27,13 @@ find_package(CLI11 REQUIRED)
 find_package(fmt REQUIRED)
 
 file(GLOB CORE_SOURCES CONFIGURE_DEPENDS solver/*.cpp solver/*/*.cpp probes/*.cpp)
-add_library(crushprobe_core STATIC ${CORE_SOURCES})
+# The version with its git commit (cmake/version.cmake), regenerated at every build.
+set(VERSION_CPP ${CMAKE_BINARY_DIR}/generated/version.cpp)
+add_custom_target(crushprobe_version BYPRODUCTS ${VERSION_CPP}
+                  COMMAND ${CMAKE_COMMAND} -DSRC=${CMAKE_SOURCE_DIR} -DOUT=${VERSION_CPP} -DVERSION=${PROJECT_VERSION}
+                          -P ${CMAKE_SOURCE_DIR}/cmake/version.cmake)
+add_library(crushprobe_core STATIC ${CORE_SOURCES} ${VERSION_CPP})
+add_dependencies(crushprobe_core crushprobe_version)
 target_include_directories(crushprobe_core PUBLIC ${CMAKE_SOURCE_DIR} ${HDF5_INCLUDE_DIRS})
 target_link_libraries(crushprobe_core PUBLIC Eigen3::Eigen ${HDF5_C_LIBRARIES} GSL::gsl OpenMP::OpenMP_CXX
                       tomlplusplus::tomlplusplus fmt::fmt)
@@ -38,12 +44,17 @@ if(CRUSHPROBE_MPI)
   find_package(MPI COMPONENTS CXX)
 endif()
 
+# app/: the input files (schema, job and campaign files, state handover) and the jobs, as a library the
+# tests link too; main.cpp is the command line.
 file(GLOB APP_SOURCES CONFIGURE_DEPENDS app/*.cpp)
-add_executable(crushprobe ${APP_SOURCES})
-target_link_libraries(crushprobe PRIVATE crushprobe_core CLI11::CLI11)
+list(REMOVE_ITEM APP_SOURCES ${CMAKE_SOURCE_DIR}/app/main.cpp)
+add_library(crushprobe_app STATIC ${APP_SOURCES})
+target_link_libraries(crushprobe_app PUBLIC crushprobe_core)
+add_executable(crushprobe app/main.cpp)
+target_link_libraries(crushprobe PRIVATE crushprobe_app CLI11::CLI11)
 if(CRUSHPROBE_MPI AND MPI_CXX_FOUND)
-  target_link_libraries(crushprobe PRIVATE MPI::MPI_CXX)
-  target_compile_definitions(crushprobe PRIVATE CRUSHPROBE_HAVE_MPI=1)
+  target_link_libraries(crushprobe_app PRIVATE MPI::MPI_CXX)
+  target_compile_definitions(crushprobe_app PRIVATE CRUSHPROBE_HAVE_MPI=1)
 endif()
 
 if(CRUSHPROBE_TESTS)

@@ -11,7 +11,6 @@
 // (response surfaces + GSL Nelder–Mead). Outputs in job.output: compacted.h5, trial_NN/ (checkpoints,
 // proximity, path), calibration_trials.csv (every trial; a rerun resumes from it), calibration_best.toml.
 #include <fmt/core.h>
-#include <toml++/toml.h>
 
 #include <filesystem>
 #include <mutex>
@@ -28,103 +27,6 @@ namespace cp {
 namespace fs = std::filesystem;
 
 namespace {
-
-const std::vector<std::string> kCalibKeys = {"crushing.sigma_lim0", "crushing.var", "crushing.m", "crushing.truncation",
-                                             "material.mu", "material.G"};
-
-CalibrationSpec parse_calibration(const JobConfig& c) {
-  const toml::table root = toml::parse(c.raw, c.source);
-  auto fail = [&](const std::string& k, const std::string& w) -> void { throw InputError(c.source + ": key '" + k + "': " + w); };
-  const toml::table* cal = root["calibration"].as_table();
-  if (!cal) fail("calibration", "missing section");
-  for (auto&& [k, v] : *cal) {
-    const std::string key(k.str());
-    if (key != "targets" && key != "max_trials" && key != "parallel" && key != "parameters" && key != "min_distance")
-      fail("calibration." + key, "unknown key");
-  }
-  CalibrationSpec s;
-  auto integer = [&](const char* k, int d, int lo) {
-    const toml::node* n = cal->get(k);
-    if (!n) return d;
-    auto v = n->value_exact<int64_t>();
-    if (!v || *v < lo) fail(std::string("calibration.") + k, "expected an integer >= " + std::to_string(lo));
-    return (int)*v;
-  };
-  s.max_trials = integer("max_trials", s.max_trials, 1);
-  s.parallel = integer("parallel", s.parallel, 1);
-  if (const toml::node* n = cal->get("min_distance")) {
-    auto v = n->value<double>();
-    if (!v || !(*v > 0 && *v < 0.5)) fail("calibration.min_distance", "expected a number in (0, 0.5)");
-    s.min_distance = *v;
-  }
-  const toml::array* ps = cal->get("parameters") ? cal->get("parameters")->as_array() : nullptr;
-  if (!ps || ps->empty()) fail("calibration.parameters", "expected an array of { key, lo, hi, log } tables");
-  for (size_t i = 0; i < ps->size(); ++i) {
-    const std::string pre = fmt::format("calibration.parameters[{}]", i);
-    const toml::table* t = (*ps)[i].as_table();
-    if (!t) fail(pre, "expected a table { key, lo, hi, log }");
-    for (auto&& [k, v] : *t) {
-      const std::string key(k.str());
-      if (key != "key" && key != "lo" && key != "hi" && key != "log") fail(pre + "." + key, "unknown key");
-    }
-    CalibParameter p;
-    p.key = t->get("key") ? t->get("key")->value_or(std::string()) : "";
-    if (std::find(kCalibKeys.begin(), kCalibKeys.end(), p.key) == kCalibKeys.end())
-      fail(pre + ".key", "must be one of crushing.sigma_lim0, crushing.var, crushing.m, crushing.truncation, material.mu, material.G");
-    auto lo = t->get("lo") ? t->get("lo")->value<double>() : std::nullopt;
-    auto hi = t->get("hi") ? t->get("hi")->value<double>() : std::nullopt;
-    if (!lo || !hi || !std::isfinite(*lo) || !std::isfinite(*hi) || !(*hi > *lo)) fail(pre, "needs finite numbers lo < hi");
-    p.lo = *lo, p.hi = *hi;
-    if (const toml::node* n = t->get("log")) {
-      auto b = n->value_exact<bool>();
-      if (!b) fail(pre + ".log", "expected true or false");
-      p.log = *b;
-    }
-    if (p.log && !(p.lo > 0)) fail(pre + ".lo", "a log-scaled parameter needs lo > 0");
-    if (!(p.lo >= 0)) fail(pre + ".lo", "must be >= 0");
-    s.params.push_back(p);
-  }
-  const toml::node* tn = cal->get("targets");
-  if (!tn || !tn->value<std::string>()) fail("calibration.targets", "expected the path of a targets file");
-  fs::path tp = *tn->value<std::string>();
-  if (tp.is_relative()) tp = fs::path(c.source).parent_path() / tp;
-  toml::table tt;
-  try {
-    tt = toml::parse_file(tp.string());
-  } catch (const toml::parse_error& e) {
-    throw InputError(tp.string() + ": line " + std::to_string(e.source().begin.line) + ": " + std::string(e.description()));
-  }
-  const toml::array* ta = tt["target"].as_array();
-  if (!ta || ta->empty()) throw InputError(tp.string() + ": key 'target': expected [[target]] tables");
-  for (size_t i = 0; i < ta->size(); ++i) {
-    const std::string pre = fmt::format("target[{}]", i);
-    const toml::table* t = (*ta)[i].as_table();
-    auto tfail = [&](const std::string& k, const std::string& w) { throw InputError(tp.string() + ": key '" + pre + "." + k + "': " + w); };
-    if (!t) tfail("", "expected a table");
-    for (auto&& [k, v] : *t) {
-      const std::string key(k.str());
-      if (key != "name" && key != "value" && key != "tol" && key != "relative" && key != "weight" && key != "source")
-        tfail(key, "unknown key");
-    }
-    CalibTarget g;
-    g.name = t->get("name") ? t->get("name")->value_or(std::string()) : "";
-    if (g.name.empty()) tfail("name", "required (e.g. \"A.events\")");
-    auto val = t->get("value") ? t->get("value")->value<double>() : std::nullopt;
-    auto tol = t->get("tol") ? t->get("tol")->value<double>() : std::nullopt;
-    if (!val || !std::isfinite(*val)) tfail("value", "expected a finite number");
-    if (!tol || !(*tol > 0) || !std::isfinite(*tol)) tfail("tol", "expected a number > 0");
-    g.value = *val, g.tol = *tol;
-    if (const toml::node* n = t->get("relative")) g.relative = n->value_or(false);
-    if (const toml::node* n = t->get("weight")) {
-      auto w = n->value<double>();
-      if (!w || !(*w >= 0) || !std::isfinite(*w)) tfail("weight", "expected a number >= 0");
-      g.weight = *w;
-    }
-    s.targets.push_back(g);
-  }
-  s.log_csv = c.output + "/calibration_trials.csv";
-  return s;
-}
 
 void apply_parameter(const std::string& key, double v, Simulation& sim, CrushParams& cp) {
   if (key == "crushing.sigma_lim0") cp.sigma_lim0 = v;
@@ -158,11 +60,10 @@ std::map<std::string, double> table2_outputs(const std::vector<OedometerPoint>& 
 }
 
 int run_calibrate(const JobConfig& c0) {
-  if (!c0.crushing) throw InputError(c0.source + ": key 'crushing': calibration needs a [crushing] section");
-  if (!c0.oedometer) throw InputError(c0.source + ": key 'oedometer': calibration needs an [oedometer] section");
-  if (!c0.checkpoint.empty()) throw InputError(c0.source + ": key 'job.checkpoint': a calibration prepares its own compacted specimen");
-  CalibrationSpec spec = parse_calibration(c0);
-  spec.validate();
+  if (!c0.calibration) throw InputError(c0.source + ": key 'calibration': missing section (crushprobe calibrate needs one)");
+  CalibrationSpec spec = c0.calib;
+  spec.targets = c0.about("calibration.targets", [&] { return load_targets_file(c0.calib_targets); });
+  c0.about("calibration", [&] { spec.validate(); });
   fs::create_directories(c0.output);
   // The compacted specimen (frictionless compaction only; each trial holds it at its own friction).
   const std::string compacted = c0.output + "/compacted.h5";
@@ -181,18 +82,18 @@ int run_calibrate(const JobConfig& c0) {
   const CalibRunner runner = [&](int index, const std::vector<double>& params) {
     Simulation sim = base;
     JobConfig c = c0;
-    for (size_t i = 0; i < params.size(); ++i) apply_parameter(spec.params[i].key, params[i], sim, c.crush);
+    for (size_t i = 0; i < params.size(); ++i) apply_parameter(spec.params[i].key, params[i], sim, c.crushing.params);
     c.material = sim.materials[0];
     sim.set_threads(1);
     sim.init();
     confinement_hold(sim, c.confinement, c.stage_check_interval());
-    if (c.fragment_mass_scaling) sim.prm.mass_floor_radius = *std::min_element(sim.p.r.begin(), sim.p.r.end());
-    CrushModel crush(c.crush);
+    apply_fragment_mass_scaling(sim, c.crushing);
+    CrushModel crush(c.crushing.params);
     sim.hook = &crush;
     const std::string dir = c0.output + fmt::format("/trial_{:02d}", index);
     fs::create_directories(dir);
     ResultsTable path;
-    const auto pts = run_oedometer(sim, &crush, c, dir, &path);
+    const auto pts = run_oedometer(sim, &crush, c.oedo, c.crushing.grading, dir, {{"job_source", c.source}, {"config", c.raw}}, &path);
     path.write(dir + "/oedometer_path");
     std::map<std::string, double> out = table2_outputs(pts);
     {

@@ -5,7 +5,7 @@
 #include <fmt/core.h>
 
 #include "app/jobs.hpp"
-#include "probes/campaign.hpp"
+#include "app/campaign_file.hpp"
 #ifdef CRUSHPROBE_HAVE_MPI
 #include <mpi.h>
 #endif
@@ -13,6 +13,9 @@
 namespace cp {
 
 int run_campaign_command(const std::string& file, int threads, long max_tasks, bool gather) {
+  // The file is read before MPI starts: every rank reads the same file, so a bad one stops each rank alike with
+  // its one-line error (InputError, exit 2), with no abort of the others.
+  const Campaign c = load_campaign(file);
   int rank = 0, size = 1;
 #ifdef CRUSHPROBE_HAVE_MPI
   int provided = 0, argc = 0;
@@ -21,8 +24,8 @@ int run_campaign_command(const std::string& file, int threads, long max_tasks, b
   MPI_Comm_rank(MPI_COMM_WORLD, &rank);
   MPI_Comm_size(MPI_COMM_WORLD, &size);
   auto barrier = [] { MPI_Barrier(MPI_COMM_WORLD); };
-  auto finish = [](int rc) {
-    if (rc != 0) MPI_Abort(MPI_COMM_WORLD, rc);
+  auto finish = [size](int rc) {
+    if (rc != 0 && size > 1) MPI_Abort(MPI_COMM_WORLD, rc);  // the other ranks may wait at a barrier
     MPI_Finalize();
     return rc;
   };
@@ -36,7 +39,6 @@ int run_campaign_command(const std::string& file, int threads, long max_tasks, b
   o.rank = rank;
   o.size = size;
   try {
-    const Campaign c = load_campaign(file);
     if (rank == 0) prepare_states(c);
     barrier();
     const CampaignRunStats st = run_campaign(c, o);

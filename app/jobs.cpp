@@ -14,7 +14,6 @@
 #include "probes/envelope.hpp"
 #include "probes/paths.hpp"
 #include "solver/crushing/crushing.hpp"
-#include <toml++/toml.h>
 #include <cstdlib>
 
 namespace cp {
@@ -60,33 +59,34 @@ std::string specimen_label(const JobConfig& c, uint64_t n0) {
 }
 
 Simulation generated_specimen(const JobConfig& c) {
-  Simulation sim;
-  sim.materials[0] = c.material;
-  sim.wall_material = c.walls;
-  sim.prm = c.solver;
-  generate_specimen(sim, c.specimen);
-  sim.prm.seed = c.specimen.seed;
-  sim.init();
-  return sim;
+  return c.about("specimen.preset", [&] { return generated_specimen(c.specimen, c.material, c.walls, c.solver); });
 }
 
-Simulation prepare_specimen(const JobConfig& c, HistoryWriter* hist) {
-  Simulation sim;
-  auto mass_floor = [&]() {
-    if (!c.crushing || !c.fragment_mass_scaling || sim.prm.mass_floor_radius > 0) return;
-    // Fragments keep the Rayleigh time of the smallest original grain (selective mass scaling).
-    sim.prm.mass_floor_radius = *std::min_element(sim.p.r.begin(), sim.p.r.end());
-    fmt::print(stderr, "[crushing] fragment mass scaling below r = {:.4e} m (time step kept at {:.3e} s)\n",
-               sim.prm.mass_floor_radius, sim.dt);
-  };
+FileSettings file_settings(const JobConfig& c) {
+  FileSettings f;
+  f.source = c.source;
+  f.set = c.set;
+  f.checkpoint_key = "job.checkpoint";
+  f.solver = c.solver;
+  f.material = c.material;
+  f.walls = c.walls;
+  f.crushing = c.crushing;
+  f.threads = c.threads;
+  return f;
+}
+
+Simulation prepare_specimen(const JobConfig& c, HistoryWriter* hist, std::string* handover) {
   if (!c.checkpoint.empty()) {
-    read_checkpoint(sim, c.checkpoint);
-    sim.prm.threads = c.threads;
-    sim.init();
-    mass_floor();
-    return sim;
+    HandedOver h = open_checkpoint(c.checkpoint, file_settings(c));
+    std::string rec;
+    for (const std::string& a : h.applied) {
+      fmt::print(stderr, "[checkpoint] {}\n", a);
+      rec += (rec.empty() ? "" : "; ") + a;
+    }
+    if (handover) *handover = rec;
+    return std::move(h.sim);
   }
-  sim = generated_specimen(c);
+  Simulation sim = generated_specimen(c);
   Progress pg;
   std::string stage;
   const ConfinementResult r = confine(sim, c.confinement, c.stage_check_interval(),
@@ -98,7 +98,9 @@ Simulation prepare_specimen(const JobConfig& c, HistoryWriter* hist) {
   fmt::print(stderr, "[compaction] {} after {} steps\n", r.compaction.reason, r.compaction.steps);
   fmt::print(stderr, "[hold] {} after {} steps; peak stress {:+.4f} % of the target\n", r.hold.reason, r.hold.steps,
              100 * r.overshoot);
-  mass_floor();
+  if (apply_fragment_mass_scaling(sim, c.crushing))
+    fmt::print(stderr, "[crushing] fragment mass scaling below r = {:.4e} m (time step kept at {:.3e} s)\n",
+               sim.prm.mass_floor_radius, sim.dt);
   return sim;
 }
 
@@ -125,79 +127,14 @@ static void write_crush_events(const CrushModel& m, const std::string& stem) {
   t.write(stem);
 }
 
-static std::map<std::string, std::string> provenance(const JobConfig& c) {
-  return {{"job_source", c.source}, {"job_kind", c.kind}, {"config", c.raw}};
-}
-
-// [envelope] and [probe] sections of the job file.
-static EnvelopeSpec envelope_spec(const JobConfig& c) {
-  EnvelopeSpec e;
-  e.threads = c.threads;
-  const toml::table root = toml::parse(c.raw, c.source);
-  auto fail = [&](const std::string& k, const std::string& w) { throw InputError(c.source + ": key '" + k + "': " + w); };
-  auto num = [&](const std::string& k, double d) {
-    auto n = root.at_path(k);
-    if (!n) return d;
-    if (auto v = n.value<double>()) return *v;
-    fail(k, "expected a number");
-    return d;  // not reached: fail throws
-  };
-  auto str = [&](const std::string& k, const std::string& d) {
-    auto n = root.at_path(k);
-    if (!n) return d;
-    if (auto v = n.value<std::string>()) return *v;
-    fail(k, "expected a string");
-    return d;  // not reached: fail throws
-  };
-  static const std::set<std::string> known = {"envelope.directions", "envelope.first_deg", "envelope.extra_deg", "probe.magnitude",
-      "probe.magnitude_of", "probe.convention", "probe.ramp_steps", "probe.max_hold_steps", "probe.stress_tol",
-      "probe.ufr_tol", "probe.strain_rate_tol", "probe.check_interval"};
-  for (const char* sec : {"envelope", "probe"})
-    if (auto t = root[sec].as_table())
-      for (auto&& [k, v] : *t)
-        if (!known.count(std::string(sec) + "." + std::string(k.str()))) fail(std::string(sec) + "." + std::string(k.str()), "unknown key");
-  e.directions = (int)num("envelope.directions", e.directions);
-  if (e.directions < 1) fail("envelope.directions", "must be >= 1");
-  e.first_deg = num("envelope.first_deg", e.first_deg);
-  if (!std::isfinite(e.first_deg)) fail("envelope.first_deg", "must be a finite angle [deg]");
-  if (auto n = root.at_path("envelope.extra_deg")) {
-    const toml::array* arr = n.as_array();
-    if (!arr) fail("envelope.extra_deg", "expected an array of angles [deg]");
-    e.extra_deg.clear();  // the file's list replaces the default (DC)
-    for (const auto& v : *arr) {
-      auto d = v.value<double>();
-      if (!d || !std::isfinite(*d)) fail("envelope.extra_deg", "expected an array of finite angles [deg]");
-      e.extra_deg.push_back(*d);
-    }
-  }
-  ProbeSpec& p = e.probe;
-  p.magnitude = num("probe.magnitude", p.magnitude);
-  if (!(p.magnitude > 0)) fail("probe.magnitude", "must be > 0");
-  p.magnitude_of = str("probe.magnitude_of", p.magnitude_of);
-  if (p.magnitude_of != "p" && p.magnitude_of != "sigma1" && p.magnitude_of != "absolute")
-    fail("probe.magnitude_of", "must be p, sigma1 or absolute");
-  p.convention = str("probe.convention", p.convention);
-  if (p.convention != "rendulic" && p.convention != "xz") fail("probe.convention", "must be rendulic or xz");
-  // Step counts and tolerances must be positive: a negative count would wrap to a huge unsigned value and a
-  // zero tolerance would never be met.
-  auto positive = [&](const std::string& k, double d) {
-    const double v = num(k, d);
-    if (!(v > 0)) fail(k, "must be > 0");
-    return v;
-  };
-  p.ramp_steps = (uint64_t)positive("probe.ramp_steps", (double)p.ramp_steps);
-  p.max_hold_steps = (uint64_t)positive("probe.max_hold_steps", (double)p.max_hold_steps);
-  p.stress_tol = positive("probe.stress_tol", p.stress_tol);
-  p.ufr_tol = positive("probe.ufr_tol", p.ufr_tol);
-  p.strain_rate_tol = positive("probe.strain_rate_tol", p.strain_rate_tol);
-  p.check_interval = (uint64_t)num("probe.check_interval", (double)p.check_interval);
-  if (p.check_interval < 1) fail("probe.check_interval", "must be >= 1");
-  return e;
+static std::map<std::string, std::string> provenance(const JobConfig& c, const std::string& handover = "") {
+  std::map<std::string, std::string> p{{"job_source", c.source}, {"job_kind", c.kind}, {"config", c.raw}};
+  if (!handover.empty()) p["state_handover"] = handover;
+  return p;
 }
 
 // kind = "triaxial": the drained compression of paper Fig. 5a on a specimen packed to a relative density.
 static int run_triaxial_job(const JobConfig& c) {
-  if (!c.checkpoint.empty()) throw InputError(c.source + ": key 'job.checkpoint': a triaxial job packs its own specimen");
   const double t0 = now_s();
   const Simulation loose = generated_specimen(c);
   TriaxialResult res;
@@ -205,7 +142,7 @@ static int run_triaxial_job(const JobConfig& c) {
                                              [](const std::string& s) { fmt::print(stderr, "{}\n", s); });
   std::unique_ptr<CrushModel> crush;
   if (c.triaxial_crushable) {
-    crush = std::make_unique<CrushModel>(c.crush);
+    crush = std::make_unique<CrushModel>(c.crushing.params);
     sim.hook = crush.get();
   }
   write_checkpoint(sim, c.output + "/packed.h5", provenance(c));
@@ -233,18 +170,21 @@ static int run_triaxial_job(const JobConfig& c) {
 
 int run_job(const JobConfig& c) {
   namespace fs = std::filesystem;
-  const EnvelopeSpec es = envelope_spec(c);  // [envelope]/[probe] are validated for every kind, before writing
-  if (c.kind == "campaign") throw InputError(c.source + ": key 'job.kind': use crushprobe_campaign for campaigns");
-  std::error_code ec;
-  fs::create_directories(c.output, ec);
-  if (ec) throw InputError(c.source + ": key 'job.output': cannot create directory '" + c.output + "'");
-  if (c.kind == "triaxial") return run_triaxial_job(c);
+  const EnvelopeSpec& es = c.envelope;
   const double t0 = now_s();
   HistoryWriter hist(c.output + "/history", c.solver.density_scale);
-  Simulation sim = prepare_specimen(c, &hist);
+  std::string handover;
+  Simulation sim;
+  // A state read from a checkpoint is handed over before anything is written (its errors are bad input).
+  if (!c.checkpoint.empty()) sim = prepare_specimen(c, &hist, &handover);
+  std::error_code ec;
+  fs::create_directories(c.output, ec);
+  if (ec) c.fail("job.output", "cannot create directory '" + c.output + "'");
+  if (c.kind == "triaxial") return run_triaxial_job(c);
+  if (c.checkpoint.empty()) sim = prepare_specimen(c, &hist, &handover);
   std::unique_ptr<CrushModel> crush;
-  if (c.crushing) {
-    crush = std::make_unique<CrushModel>(c.crush);
+  if (c.crushing.enabled) {
+    crush = std::make_unique<CrushModel>(c.crushing.params);
     if (!c.checkpoint.empty()) {
       try {
         crush->restore(read_checkpoint_extra(c.checkpoint, "crushing"));
@@ -265,7 +205,7 @@ int run_job(const JobConfig& c) {
   };
   if (c.kind == "prepare") {
     hist.write();
-    write_checkpoint(sim, c.output + "/confined.h5", provenance(c));
+    write_checkpoint(sim, c.output + "/confined.h5", provenance(c, handover));
     write_lammps_data(sim, c.output + "/confined.data");
     write_lammps_dump(sim, c.output + "/confined.dump", false);
     summary(sim);
@@ -273,16 +213,17 @@ int run_job(const JobConfig& c) {
     return 0;
   }
   if (c.kind == "oedometer" || (c.kind == "envelope" && c.oedometer)) {
-    JobConfig cc = c;
+    OedometerSpec o = c.oedo;
     if (c.kind == "envelope") {  // the path up to the probed point only
-      const size_t k = std::find(c.oedo.names.begin(), c.oedo.names.end(), c.oedo.probe_at) - c.oedo.names.begin();
-      cc.oedo.points.resize(k + 1);
-      cc.oedo.names.resize(k + 1);
+      const size_t k = std::find(o.names.begin(), o.names.end(), o.probe_at) - o.names.begin();
+      o.points.resize(k + 1);
+      o.names.resize(k + 1);
     }
     Progress pg;
-    pg.begin("oedometer", cc.oedo.max_steps);
+    pg.begin("oedometer", o.max_steps);
     ResultsTable path;
-    const auto pts = run_oedometer(sim, crush.get(), cc, c.output, &path, [&](const Simulation& s, const State& m) {
+    const auto pts = run_oedometer(sim, crush.get(), o, c.crushing.grading, c.output, provenance(c, handover), &path,
+                                   [&](const Simulation& s, const State& m) {
       pg.report(s, m, 0);
       hist.add("oedometer", m);
     });
@@ -312,11 +253,11 @@ int run_job(const JobConfig& c) {
   {
     std::vector<std::pair<std::string, std::vector<double>>> extra;
     if (crush) extra.push_back({"crushing", crush->save()});
-    write_checkpoint(sim, c.output + "/initial.h5", provenance(c), extra);
+    write_checkpoint(sim, c.output + "/initial.h5", provenance(c, handover), extra);
   }
   sim.prm.threads = 1;
   const double tp = now_s();
-  const Envelope env = run_envelope(sim, es, sim.hook, [&](int done, int total) {
+  const Envelope env = run_envelope(sim, es, crush.get(), [&](int done, int total) {
     const double el = now_s() - tp;
     fmt::print(stderr, "[envelope] probes {}/{}  elapsed {:.0f}s  ETA {:.0f}s\n", done, total, el, el / done * (total - done));
   });
@@ -324,7 +265,9 @@ int run_job(const JobConfig& c) {
   t.attrs["density_scale"] = fmt::format("{}", sim.prm.density_scale);
   t.attrs["mass_floor_radius"] = fmt::format("{}", sim.prm.mass_floor_radius);
   t.attrs["damping"] = fmt::format("{}", sim.prm.damping);
-  t.attrs["crushing"] = c.crushing ? fmt::format("sigma_lim0={} m={} var={} split={}", c.crush.sigma_lim0, c.crush.m, c.crush.var, c.crush.split) : "off";
+  const CrushParams& cp = c.crushing.params;
+  t.attrs["crushing"] = c.crushing.enabled ? fmt::format("sigma_lim0={} m={} var={} split={}", cp.sigma_lim0, cp.m, cp.var, cp.split) : "off";
+  if (!handover.empty()) t.attrs["state_handover"] = handover;
   t.write(c.output + "/envelope");
   const ResultsTable sm = env.summary();
   sm.write(c.output + "/envelope_summary");
@@ -396,23 +339,25 @@ int run_job(const JobConfig& c) {
 }
 
 int run_table2(const std::vector<std::string>& checkpoints) {
-  fmt::print("{:<24}{}\n", "checkpoint", Table2Row::header());
+  std::vector<std::string> rows;  // every checkpoint is read before anything is printed
   for (const auto& path : checkpoints) {
     Simulation sim;
     read_checkpoint(sim, path);
     sim.init();
     sim.compute_forces();
     const auto prov = read_checkpoint_provenance(path);
+    const JobConfig c = job_of_checkpoint(path);
     std::unique_ptr<CrushModel> crush;
-    JobConfig c = prov.count("config") ? parse_config(prov.at("config"), path + " (embedded config)")
-                                       : parse_config(default_config_text(), "<embedded default>");
-    if (c.crushing) {
-      crush = std::make_unique<CrushModel>(c.crush);
+    if (c.crushing.enabled) {
+      crush = std::make_unique<CrushModel>(c.crushing.params);
       crush->restore(read_checkpoint_extra(path, "crushing"));
     }
     const std::string point = prov.count("point") ? prov.at("point") : "-";
-    fmt::print("{:<24}{}\n", std::filesystem::path(path).filename().string(), table2_row(sim, crush.get(), point, c.grading).format());
+    rows.push_back(fmt::format("{:<24}{}", std::filesystem::path(path).filename().string(),
+                               table2_row(sim, crush.get(), point, c.crushing.grading).format()));
   }
+  fmt::print("{:<24}{}\n", "checkpoint", Table2Row::header());
+  for (const std::string& r : rows) fmt::print("{}\n", r);
   return 0;
 }
 
@@ -421,11 +366,9 @@ int run_proximity(const std::string& checkpoint, const std::string& stem_in) {
   read_checkpoint(sim, checkpoint);
   sim.init();
   sim.compute_forces();
-  const auto prov = read_checkpoint_provenance(checkpoint);
-  const JobConfig c = prov.count("config") ? parse_config(prov.at("config"), checkpoint + " (embedded config)")
-                                           : parse_config(default_config_text(), "<embedded default>");
-  if (!c.crushing) throw InputError(checkpoint + ": key 'crushing': the state's job had no [crushing] section (no strengths)");
-  const CrushModel crush(c.crush);
+  const JobConfig c = job_of_checkpoint(checkpoint);
+  if (!c.crushing.enabled) throw InputError(checkpoint + ": key 'crushing': the state's job had no [crushing] section (no strengths)");
+  const CrushModel crush(c.crushing.params);
   std::string stem = stem_in;
   if (stem.empty()) {
     const std::filesystem::path p(checkpoint);
@@ -440,13 +383,19 @@ int run_proximity(const std::string& checkpoint, const std::string& stem_in) {
 
 int run_bench(const std::string& preset, double pressure, uint64_t steps, const std::string& threads,
               const std::string& checkpoint) {
-  JobConfig c = parse_config(default_config_text(), "<embedded default>");
-  c.specimen.n_grains = preset_grains(preset);
-  c.specimen.preset = preset;
-  c.confinement.pressure = pressure;
-  c.checkpoint = checkpoint;
-  c.threads = c.solver.threads = 1;
-  Simulation base = prepare_specimen(c, nullptr);
+  Simulation base;
+  if (!checkpoint.empty()) {  // the state as it is
+    read_checkpoint(base, checkpoint);
+    base.prm.threads = 1;
+    base.init();
+  } else {  // the default job's specimen of that preset, confined
+    JobConfig c = parse_job_file(default_config_text(), "<embedded default>");
+    c.specimen.n_grains = preset_grains(preset);
+    c.specimen.preset = preset;
+    c.confinement.pressure = pressure;
+    c.threads = c.solver.threads = 1;
+    base = prepare_specimen(c, nullptr);
+  }
   std::stringstream ss(threads);
   std::string tok;
   fmt::print("bench: {} grains at {:.2f} MPa, dt {:.3e} s, skin {:.3e} m, {} steps, servo holding all walls\n",

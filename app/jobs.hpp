@@ -4,7 +4,8 @@
 #include <string>
 #include <vector>
 
-#include "solver/config.hpp"
+#include "app/handover.hpp"
+#include "app/job_file.hpp"
 
 namespace cp {
 
@@ -20,8 +21,11 @@ struct Progress {
 
 // The loose specimen of `c` (grading, placement, material, walls, solver), initialised, not yet confined.
 Simulation generated_specimen(const JobConfig& c);
-// Generate the specimen of `c` (or load c.checkpoint) and confine it isotropically; returns the simulation.
-Simulation prepare_specimen(const JobConfig& c, class HistoryWriter* hist);
+// The settings of `c` over a state read from a checkpoint (app/handover.hpp).
+FileSettings file_settings(const JobConfig& c);
+// Generate the specimen of `c` and confine it isotropically, or read c.checkpoint and hand it over (the applied
+// settings, "; "-separated, in *handover); returns the simulation.
+Simulation prepare_specimen(const JobConfig& c, class HistoryWriter* hist, std::string* handover = nullptr);
 
 int run_job(const JobConfig& c);
 // The Table-2 row label: the preset, or for a job started from a checkpoint the preset whose N0 it has.

@@ -1,29 +1,51 @@
 // crushprobe: a DEM laboratory for the incremental response of crushable granular soils
-// (Ciantia, Arroyo, Calvetti & Gens, IJNAG 2016). Subcommands: run, default-config, bench.
+// (Ciantia, Arroyo, Calvetti & Gens, IJNAG 2016). Subcommands: run, campaign, calibrate, proximity, table2, bench,
+// default-config, keys. Exit codes: 0 done, 2 bad input (one line naming the file and key, or the option),
+// 3 a run stopped with a diagnosis, 1 an internal error.
 #include <CLI/CLI.hpp>
 #include <fmt/core.h>
 
+#include <cmath>
 #include <iostream>
+#include <sstream>
 
+#include "app/campaign_file.hpp"
 #include "app/jobs.hpp"
+#include "app/keys.hpp"
+#include "solver/version.hpp"
+
+namespace {
+// Command-line values are checked as strictly as file keys: "--threads: must be >= 1 (got -3)".
+void require(bool ok, const std::string& option, const std::string& what) {
+  if (!ok) throw cp::InputError(option + ": " + what);
+}
+void print_warnings(const std::vector<std::string>& w) {
+  for (const std::string& s : w) fmt::print(stderr, "crushprobe: warning: {}\n", s);
+}
+}  // namespace
 
 int main(int argc, char** argv) {
   CLI::App app{"crushprobe: incremental stress-strain response of crushable granular soils by DEM"};
   app.require_subcommand(1);
+  app.set_version_flag("--version", std::string("crushprobe ") + cp::version_string());
 
   std::string file;
   int threads = 0;
   std::string output;
   auto* run = app.add_subcommand("run", "run the job described by a TOML file (no file: the embedded default)");
   run->add_option("file", file, "job file (.toml)");
-  run->add_option("-t,--threads", threads, "override [job].threads");
-  run->add_option("-o,--output", output, "override [job].output");
+  auto* run_threads = run->add_option("-t,--threads", threads, "override [job].threads (>= 1)");
+  auto* run_output = run->add_option("-o,--output", output, "override [job].output");
 
-  auto* defcfg = app.add_subcommand("default-config", "print the embedded default job file");
+  std::string kind = "job";
+  auto* defcfg = app.add_subcommand("default-config", "print a file with every key, its default and unit (the default job)");
+  defcfg->add_option("kind", kind, "job (the embedded default job) | campaign | targets");
+
+  auto* keys = app.add_subcommand("keys", "print the key reference of every file kind (docs/keys.md)");
 
   std::string preset = "mid", thr = "1,2", ckpt;
   double pressure = 3e6;
-  uint64_t steps = 3000;
+  long steps = 3000;
   auto* bench = app.add_subcommand("bench", "particle-steps per second on a packed specimen, 1 and 2 threads");
   bench->add_option("--preset", preset, "tiny | small | mid | large");
   bench->add_option("--pressure", pressure, "confinement [Pa]");
@@ -50,8 +72,8 @@ int main(int argc, char** argv) {
   bool no_gather = false;
   auto* camp = app.add_subcommand("campaign", "run a probe campaign (resumable; threads, and MPI ranks under mpirun)");
   camp->add_option("file", campfile, "campaign file (see probes/campaigns/)")->required();
-  camp->add_option("--threads", camp_threads, "OpenMP threads per rank (0: the campaign file's; each probe single-threaded)");
-  camp->add_option("--max-tasks", max_tasks, "stop after computing this many tasks on this rank; rerun to resume");
+  auto* camp_thr = camp->add_option("--threads", camp_threads, "OpenMP threads per rank (>= 1; default: the campaign file's)");
+  auto* camp_max = camp->add_option("--max-tasks", max_tasks, "stop after computing this many tasks on this rank; rerun to resume");
   camp->add_flag("--no-gather", no_gather, "do not build the tables at the end");
 
   try {
@@ -62,17 +84,51 @@ int main(int argc, char** argv) {
   }
   try {
     if (defcfg->parsed()) {
-      std::cout << cp::default_config_text();
+      if (kind == "job") std::cout << cp::default_config_text();
+      else if (kind == "campaign") std::cout << cp::campaign_template();
+      else if (kind == "targets") std::cout << cp::targets_template();
+      else throw cp::InputError("default-config: kind must be job, campaign or targets (got '" + kind + "')");
       return 0;
     }
-    if (camp->parsed()) return cp::run_campaign_command(campfile, camp_threads, max_tasks, !no_gather);
-    if (calib->parsed()) return cp::run_calibrate(cp::load_config(cfile));
+    if (keys->parsed()) {
+      std::cout << cp::key_reference();
+      return 0;
+    }
+    if (camp->parsed()) {
+      require(!camp_thr->count() || camp_threads >= 1, "--threads", fmt::format("must be >= 1 (got {})", camp_threads));
+      require(!camp_max->count() || max_tasks >= 0, "--max-tasks", fmt::format("must be >= 0 (got {})", max_tasks));
+      return cp::run_campaign_command(campfile, camp_threads, max_tasks, !no_gather);
+    }
+    if (calib->parsed()) {
+      const cp::JobConfig c = cp::load_job_file(cfile);
+      print_warnings(c.warnings);
+      return cp::run_calibrate(c);
+    }
     if (table2->parsed()) return cp::run_table2(t2files);
     if (prox->parsed()) return cp::run_proximity(proxfile, proxstem);
-    if (bench->parsed()) return cp::run_bench(preset, pressure, steps, thr, ckpt);
-    cp::JobConfig c = file.empty() ? cp::parse_config(cp::default_config_text(), "<embedded default>") : cp::load_config(file);
-    if (threads > 0) c.threads = c.solver.threads = threads;
-    if (!output.empty()) c.output = output;
+    if (bench->parsed()) {
+      require(steps >= 1, "--steps", fmt::format("must be >= 1 (got {})", steps));
+      require(std::isfinite(pressure) && pressure > 0, "--pressure", fmt::format("must be > 0 [Pa] (got {})", pressure));
+      cp::preset_grains(preset);
+      std::stringstream ss(thr);
+      for (std::string tok; std::getline(ss, tok, ',');) {
+        size_t used = 0;
+        int n = 0;
+        try {
+          n = std::stoi(tok, &used);
+        } catch (const std::exception&) {
+          used = 0;
+        }
+        require(used == tok.size() && n >= 1, "--threads", "expected comma-separated counts >= 1 (got '" + thr + "')");
+      }
+      return cp::run_bench(preset, pressure, (uint64_t)steps, thr, ckpt);
+    }
+    require(!run_threads->count() || threads >= 1, "--threads", fmt::format("must be >= 1 (got {})", threads));
+    require(!run_output->count() || !output.empty(), "--output", "must not be empty");
+    cp::JobConfig c = file.empty() ? cp::parse_job_file(cp::default_config_text(), "<embedded default>") : cp::load_job_file(file);
+    print_warnings(c.warnings);
+    if (run_threads->count()) c.threads = c.solver.threads = c.envelope.threads = threads;
+    if (run_output->count()) c.output = output;
     return cp::run_job(c);
   } catch (const cp::InputError& e) {
     fmt::print(stderr, "crushprobe: error: {}\n", e.what());

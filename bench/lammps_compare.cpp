@@ -20,18 +20,13 @@ int main(int argc, char** argv) {
   const std::string data = argv[1];
   const long steps = std::stol(argv[2]);
   const double skin = std::stod(argv[3]);
-  cp::Simulation s;
   cp::SpecimenSpec spec;
-  spec.preset = "custom";
   spec.n_grains = 4913;
   spec.seed = 4913;
-  cp::generate_specimen(s, spec);
-  s.prm.density_scale = 1e4;  // quick packing: masses x 1e4, dt x 100
-  s.init();
-  cp::Stage iso = cp::isotropic_stage(3e6, 0.35, 20000);
-  iso.ufr_tol = 5e-2;
-  iso.stress_tol = 0.05;
-  s.run_stage(iso);
+  cp::SolverParams prm;
+  prm.density_scale = 1e4;  // quick packing: masses x 1e4, dt x 100
+  cp::Simulation s = cp::generated_specimen(spec, {}, {}, prm);
+  cp::compact(s, cp::packing_spec(3e6, 0.35, 20000, 5e-2, 0.05), 100);
   const cp::State st = s.measure();
   std::printf("packing %zu grains, p = %.3g MPa, %llu contacts, porosity %.3f\n", s.p.size(), st.mean_stress() / 1e6,
               (unsigned long long)st.contacts, st.porosity);

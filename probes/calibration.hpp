@@ -34,6 +34,7 @@ struct CalibTarget {
   double tol = 0;         // relative (relative = true) or absolute tolerance
   bool relative = false;
   double weight = 1;
+  std::string source;     // where the value comes from (documentation)
   double residual(double y) const;  // normalised residual r (see above); NaN y -> large
 };
 

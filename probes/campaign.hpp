@@ -4,6 +4,7 @@
 // results do not depend on either), one atomic result file per task (a killed campaign resumes where it
 // stopped), gathered into one table per state and study with the decomposition columns (eqs 13, 15, 16).
 #pragma once
+#include <functional>
 #include <map>
 #include <optional>
 #include <string>
@@ -12,25 +13,25 @@
 #include "probes/methods.hpp"
 #include "probes/paths.hpp"
 #include "probes/results_table.hpp"
+#include "solver/specimen.hpp"
 
 namespace cp {
 
-// Optional preparation of a state that has no checkpoint yet: isotropic compaction of a generated specimen
-// (frictionless), then a hold with friction (as cp::testing::confined_specimen), then optionally a radial
-// path at eta = q/p to an I_G level or a mean stress (paper §5, Table 4), crushing with [crushing].
+// Preparation of a state that has no checkpoint yet: a generated specimen of `grains` confined by the campaign's
+// [confinement] (solver/specimen.hpp confine(), with the campaign's [material] and [solver]), then optionally a
+// radial path at eta = q/p to an I_G level or a mean stress (paper §5, Table 4), crushing with [crushing].
 struct StatePreparation {
   size_t grains = 300;
-  double pressure = 1e6;
   uint64_t seed = 7;
-  double friction = 0.35;
-  uint64_t hold_steps = 2000;
-  std::optional<RadialPathSpec> radial;  // keys eta, p_stop, ig_stop, dp_fraction
+  bool radial = false;   // a radial path follows the confinement
+  RadialPathSpec path;   // keys eta, p_stop, ig_stop, dp_fraction
 };
 
 struct CampaignState {
   std::string name;
-  std::string checkpoint;                   // absolute (resolved against the campaign file's folder)
-  std::optional<StatePreparation> prepare;  // used only when the checkpoint is missing
+  std::string checkpoint;        // absolute (resolved against the campaign file's folder)
+  bool prepare = false;          // a preparation is given: used only when the checkpoint is missing
+  StatePreparation preparation;
 };
 
 struct CampaignStudy {
@@ -54,6 +55,7 @@ struct CampaignTask {
   std::string file_stem() const;  // key with '/' -> "__"
 };
 
+// A campaign as data (app/campaign_file.cpp reads it from a campaign file).
 struct Campaign {
   std::string source;       // the campaign file
   std::string name = "campaign";
@@ -65,15 +67,19 @@ struct Campaign {
   int directions = 8;
   double first_deg = 0;
   std::vector<TaskModel> models;
-  bool crushing = false;
-  CrushParams crush;
+  CrushingSpec crushing;
+  // What prepared states are made of and with.
+  Material material;
+  WallMaterial walls;
+  SolverParams solver;
+  ConfinementSpec confinement;
+  // Opens a state's checkpoint for the probes (the state handover of the campaign file: app/handover.hpp);
+  // empty: the checkpoint as it is.
+  std::function<Simulation(const std::string& checkpoint)> open_state;
+  std::string settings;     // the file's settings over its states' own, recorded in every table ("" if none)
   std::vector<CampaignTask> tasks() const;  // state-major, then study, direction, model: stable order
   std::string result_path(const CampaignTask& t) const;  // output/results/<stem>.csv
 };
-
-// Strict parsing: unknown keys, wrong types and bad values throw InputError("<source>: key '<k>': <why>").
-Campaign parse_campaign(const std::string& text, const std::string& source);
-Campaign load_campaign(const std::string& path);
 
 // One task's numbers, as written to its file ("name,value" lines, %.17g, then "end,<count>").
 struct TaskResult {

@@ -1,5 +1,7 @@
 #include "probes/envelope.hpp"
 
+#include "probes/decomposition.hpp"
+
 #include <gsl/gsl_blas.h>
 #include <gsl/gsl_multifit_nlinear.h>
 
@@ -112,7 +114,7 @@ std::vector<double> EnvelopeSpec::angles() const {
   return a;
 }
 
-Envelope run_envelope(const Simulation& start, const EnvelopeSpec& spec, const StepHook* crush, const ProbeProgress& progress) {
+Envelope run_envelope(const Simulation& start, const EnvelopeSpec& spec, const CrushModel* crush, const ProbeProgress& progress) {
   if (spec.directions < 1) throw InputError("envelope.directions must be >= 1");
   Envelope env;
   const std::vector<double> angles = spec.angles();
@@ -152,26 +154,16 @@ ResultsTable Envelope::table() const {
   col("alpha_sigma_deg", [](const ParallelProbe& p) { return p.ref.alpha_deg; });
   col("dsigma_x", [](const ParallelProbe& p) { return p.ref.dsigma[0]; });
   col("dsigma_z", [](const ParallelProbe& p) { return p.ref.dsigma[2]; });
-  const char* tag[3] = {"ref", "ep", "e"};
-  for (int m = 0; m < 3; ++m) {
-    auto get = [m](const ParallelProbe& p) -> const ProbeResult& { return m == 0 ? p.ref : m == 1 ? p.ep : p.el; };
-    const std::string s = tag[m];
-    col("de_x_" + s, [&](const ParallelProbe& p) { return get(p).dstrain[0]; });
-    col("de_y_" + s, [&](const ParallelProbe& p) { return get(p).dstrain[1]; });
-    col("de_z_" + s, [&](const ParallelProbe& p) { return get(p).dstrain[2]; });
-    col("de_r_" + s, [&](const ParallelProbe& p) { return get(p).der(); });
-    col("alpha_de_" + s + "_deg", [&](const ParallelProbe& p) { return get(p).alpha_strain_rendulic(); });
-    col("events_" + s, [&](const ParallelProbe& p) { return (double)get(p).crush_events; });
-    col("mass_lost_" + s, [&](const ParallelProbe& p) { return get(p).mass_lost_fraction; });
-    col("equilibrated_" + s, [&](const ParallelProbe& p) { return (double)get(p).equilibrated; });
-    col("overshoot_" + s, [&](const ParallelProbe& p) { return (double)get(p).overshoot; });
-    col("steps_" + s, [&](const ParallelProbe& p) { return (double)get(p).steps; });
+  std::vector<ProbeColumns> rows[3];
+  std::vector<std::array<double, 3>> de[3];
+  for (const ParallelProbe& p : probes) {
+    const ProbeResult* r[3] = {&p.ref, &p.ep, &p.el};
+    for (int m = 0; m < 3; ++m) rows[m].push_back(ProbeColumns::of(*r[m])), de[m].push_back(r[m]->dstrain);
   }
-  auto rz = [](const std::array<double, 3>& e) { return std::array<double, 2>{std::sqrt(2.0) * 0.5 * (e[0] + e[1]), e[2]}; };
-  col("de_r_pu", [&](const ParallelProbe& p) { return rz(p.de_pu())[0]; });
-  col("de_z_pu", [&](const ParallelProbe& p) { return rz(p.de_pu())[1]; });
-  col("de_r_pc", [&](const ParallelProbe& p) { return rz(p.de_pc())[0]; });
-  col("de_z_pc", [&](const ParallelProbe& p) { return rz(p.de_pc())[1]; });
+  const char* tag[3] = {"ref", "ep", "e"};
+  for (int m = 0; m < 3; ++m) add_model_columns(t, tag[m], rows[m]);
+  add_difference_columns(t, "pu", de[1], de[2]);  // eq 16: de_ep - de_e
+  add_difference_columns(t, "pc", de[0], de[1]);  // eq 16: de - de_ep
   // Probe quality (paper Fig. 13, §4.5): the reference strain relative to the elastic one, and the share of the
   // grains broken (an avalanche: more than 1 %).
   auto norm = [](const std::array<double, 3>& e) { return std::sqrt(e[0] * e[0] + e[1] * e[1] + e[2] * e[2]); };
@@ -190,9 +182,10 @@ ResultsTable Envelope::summary() const {
     a.push_back(p.ref.alpha_deg);
     const std::array<double, 3> v[4] = {p.de(), p.de_e(), p.de_pu(), p.de_pc()};
     for (int k = 0; k < 4; ++k) {
-      r[k].push_back(std::sqrt(2.0) * 0.5 * (v[k][0] + v[k][1]));
-      z[k].push_back(v[k][2]);
-      mag[k].push_back(std::hypot(r[k].back(), z[k].back()));
+      const Rendulic e = Rendulic::of(v[k]);
+      r[k].push_back(e.r);
+      z[k].push_back(e.z);
+      mag[k].push_back(e.norm());
     }
   }
   ResultsTable t;

@@ -47,7 +47,7 @@ struct Envelope {
 };
 
 using ProbeProgress = std::function<void(int done, int total)>;
-Envelope run_envelope(const Simulation& start, const EnvelopeSpec& spec, const StepHook* crush,
+Envelope run_envelope(const Simulation& start, const EnvelopeSpec& spec, const CrushModel* crush,
                       const ProbeProgress& progress = {});
 
 }  // namespace cp

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 
 namespace cp {
 
@@ -10,22 +11,14 @@ Strain3 minus(const Strain3& a, const Strain3& b) { return {a[0] - b[0], a[1] - 
 double norm3(const std::array<double, 3>& d) { return std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]); }
 }  // namespace
 
-std::vector<uint64_t> CrushHook::event_ids() const {
-  std::vector<uint64_t> ids;
-  ids.reserve(cm_.events().size());
-  for (const CrushEvent& e : cm_.events()) ids.push_back(e.id);
-  return ids;
-}
-
-double rendulic_norm(const Strain3& e) { return std::hypot(std::sqrt(2.0) * 0.5 * (e[0] + e[1]), e[2]); }
-
 Strain3 LoadUnloadResult::recovered() const { return minus(load.dstrain, residual); }
 
-LoadUnloadResult run_load_unload(const Simulation& start, const ProbeSpec& spec, ModelMode mode, const StepHook* crush) {
+LoadUnloadResult run_load_unload(const Simulation& start, const ProbeSpec& spec, ModelMode mode, const CrushModel* crush) {
   LoadUnloadResult out;
   Simulation sim = start;
-  std::unique_ptr<StepHook> hook = crush ? crush->clone() : nullptr;
-  sim.hook = hook.get();
+  std::optional<CrushModel> hook;
+  if (crush) hook.emplace(*crush);
+  sim.hook = hook ? &*hook : nullptr;
   sim.prm.mode = mode;
   const State s0 = sim.measure();
   std::array<double, 3> L0;
@@ -38,8 +31,13 @@ LoadUnloadResult run_load_unload(const Simulation& start, const ProbeSpec& spec,
   const double dnorm = norm3(ld.dsigma);
   std::array<double, 3> top;
   for (int a = 0; a < 3; ++a) top[a] = s0.stress[a] + ld.dsigma[a];
-  auto events = [&] { return hook ? hook->event_count() : 0; };
-  auto ids = [&] { return hook ? hook->event_ids() : std::vector<uint64_t>{}; };
+  auto events = [&] { return hook ? hook->total_events() : 0; };
+  auto ids = [&] {
+    std::vector<uint64_t> v;
+    if (hook)
+      for (const CrushEvent& e : hook->events()) v.push_back(e.id);
+    return v;
+  };
   uint64_t ev = events();
   size_t nid = ids().size();
   drive_stress_path(sim, spec, s0.stress, top, dnorm, ld);
@@ -66,7 +64,7 @@ LoadUnloadResult run_load_unload(const Simulation& start, const ProbeSpec& spec,
 
 Strain3 LoadUnloadDecomposition::de_pc() const { return minus(ref.residual, ep.residual); }
 
-LoadUnloadDecomposition run_load_unload_decomposition(const Simulation& start, const ProbeSpec& spec, const StepHook* crush) {
+LoadUnloadDecomposition run_load_unload_decomposition(const Simulation& start, const ProbeSpec& spec, const CrushModel* crush) {
   return {run_load_unload(start, spec, ModelMode::Reference, crush),
           run_load_unload(start, spec, ModelMode::NonCrushable, crush)};
 }
@@ -75,8 +73,8 @@ Strain3 PureCrushingResult::sum() const {
   return {ep.dstrain[0] + pc.dstrain[0], ep.dstrain[1] + pc.dstrain[1], ep.dstrain[2] + pc.dstrain[2]};
 }
 double PureCrushingResult::error() const {
-  const double n = rendulic_norm(ref.dstrain);
-  return n > 0 ? rendulic_norm(minus(ref.dstrain, sum())) / n : 0.0;
+  const double n = Rendulic::of(ref.dstrain).norm();
+  return n > 0 ? Rendulic::of(minus(ref.dstrain, sum())).norm() / n : 0.0;
 }
 
 ProbeResult run_crushing_at_constant_stress(const Simulation& start, const ProbeSpec& spec, const CrushParams& crush,
@@ -92,11 +90,11 @@ ProbeResult run_crushing_at_constant_stress(const Simulation& start, const Probe
   }
   if (not_in_state) *not_in_state = missing;
   Simulation sim = start;
-  CrushHook hook(crush);
+  CrushModel hook(crush);
   sim.hook = &hook;
   sim.prm.mode = ModelMode::NonCrushable;
   const State s0 = sim.measure();
-  hook.model().break_grains(sim, broken);
+  hook.break_grains(sim, broken);
   ProbeResult pc;
   pc.alpha_deg = spec.alpha_deg;
   pc.convention = spec.convention;
@@ -106,13 +104,13 @@ ProbeResult run_crushing_at_constant_stress(const Simulation& start, const Probe
   // Stress kept constant (§4.3): servo targets = initial stresses, the probe's tolerances.
   drive_stress_path(sim, spec, s0.stress, s0.stress, norm3(ref.dsigma), pc);
   const double mass0 = solid_mass(start);
-  pc.mass_lost_fraction = mass0 > 0 ? hook.model().mass_lost() / mass0 : 0;
+  pc.mass_lost_fraction = mass0 > 0 ? hook.mass_lost() / mass0 : 0;
   return pc;
 }
 
 PureCrushingResult run_pure_crushing(const Simulation& start, const ProbeSpec& spec, const CrushParams& crush) {
   PureCrushingResult out;
-  const CrushHook proto(crush);
+  const CrushModel proto(crush);
   out.ref = run_probe(start, spec, ModelMode::Reference, &proto);
   out.ep = run_probe(start, spec, ModelMode::NonCrushable, &proto);
   out.pc = run_crushing_at_constant_stress(start, spec, crush, out.ref, &out.not_in_state);

@@ -6,30 +6,12 @@
 //    Δε = Δε^ep + Δε^pc.
 #pragma once
 #include <array>
-#include <memory>
 #include <vector>
 
 #include "probes/probe.hpp"
 #include "solver/crushing/crushing.hpp"
 
 namespace cp {
-
-// CrushModel as a probe hook: probes branch many runs from one state and need a copy per branch (clone),
-// with the event count, mass lost and broken ids that run_probe reads through StepHook.
-class CrushHook : public StepHook {
- public:
-  explicit CrushHook(CrushParams prm) : cm_(std::move(prm)) {}
-  void after_step(Simulation& sim) override { cm_.after_step(sim); }
-  std::unique_ptr<StepHook> clone() const override { return std::make_unique<CrushHook>(*this); }
-  uint64_t event_count() const override { return cm_.total_events(); }
-  double mass_lost() const override { return cm_.mass_lost(); }
-  std::vector<uint64_t> event_ids() const override;
-  CrushModel& model() { return cm_; }
-  const CrushModel& model() const { return cm_; }
-
- private:
-  CrushModel cm_;
-};
 
 using Strain3 = std::array<double, 3>;
 
@@ -42,7 +24,7 @@ struct LoadUnloadResult {
 };
 // The probe of run_probe, then a servo ramp + hold back to the stresses of `start`, on one copy, in `mode`.
 LoadUnloadResult run_load_unload(const Simulation& start, const ProbeSpec& spec, ModelMode mode,
-                                 const StepHook* crush = nullptr);
+                                 const CrushModel* crush = nullptr);
 
 // Two load–unload probes, with and without crushing (paper §4.3, Fig. 8).
 struct LoadUnloadDecomposition {
@@ -52,7 +34,7 @@ struct LoadUnloadDecomposition {
   Strain3 de_pc() const;                          // Δε^pc = Δε^p − Δε^pu (eq 13)
 };
 LoadUnloadDecomposition run_load_unload_decomposition(const Simulation& start, const ProbeSpec& spec,
-                                                      const StepHook* crush);
+                                                      const CrushModel* crush);
 
 // Pure-crushing check of eq 15 (paper §4.3, Fig. 9).
 struct PureCrushingResult {
@@ -72,8 +54,5 @@ PureCrushingResult run_pure_crushing(const Simulation& start, const ProbeSpec& s
 // holds the initial stresses (tolerance scale |ref.dsigma|). `not_in_state`: ids of ref that were not.
 ProbeResult run_crushing_at_constant_stress(const Simulation& start, const ProbeSpec& spec, const CrushParams& crush,
                                             const ProbeResult& ref, size_t* not_in_state = nullptr);
-
-// Norm in the Rendulic plane (de_r = sqrt(2)/2 (de_x + de_y), de_z), the norm of the envelopes.
-double rendulic_norm(const Strain3& e);
 
 }  // namespace cp

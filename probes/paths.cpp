@@ -78,7 +78,14 @@ double past_target(const StageResult& r, int axis, double from, double target) {
 }
 }  // namespace
 
-std::vector<OedometerPoint> run_oedometer(Simulation& sim, CrushModel* crush, const JobConfig& c, const std::string& out,
+std::vector<std::string> OedometerSpec::point_names(size_t n) {
+  std::vector<std::string> v;
+  for (size_t k = 0; k < n; ++k) v.push_back(std::string(1, char('A' + k)));
+  return v;
+}
+
+std::vector<OedometerPoint> run_oedometer(Simulation& sim, CrushModel* crush, const OedometerSpec& o, const GradingParams& gp,
+                                          const std::string& out, const std::map<std::string, std::string>& provenance,
                                           ResultsTable* path, const std::function<void(const Simulation&, const State&)>& progress) {
   std::vector<OedometerPoint> pts;
   std::vector<double> col[9];
@@ -87,26 +94,26 @@ std::vector<OedometerPoint> run_oedometer(Simulation& sim, CrushModel* crush, co
     const double lost = crush ? crush->mass_lost() : 0.0;
     col[0].push_back(m.stress[2]), col[1].push_back(m.stress[0]), col[2].push_back(m.stress[1]);
     col[3].push_back(m.porosity), col[4].push_back(crush ? (double)crush->total_events() : 0.0);
-    col[5].push_back(grading_index(s, lost, c.grading)), col[6].push_back((double)m.particles), col[7].push_back(m.strain[2]);
+    col[5].push_back(grading_index(s, lost, gp)), col[6].push_back((double)m.particles), col[7].push_back(m.strain[2]);
     col[8].push_back(porosity_mass_conserving(s, m.porosity, lost));
   };
   sim.reset_reference_lengths();
-  const uint64_t max_n = (uint64_t)(c.oedo.avalanche_factor * (double)sim.p.size());
-  for (size_t k = 0; k < c.oedo.points.size(); ++k) {
+  const uint64_t max_n = (uint64_t)(o.avalanche_factor * (double)sim.p.size());
+  for (size_t k = 0; k < o.points.size(); ++k) {
     const auto t0 = std::chrono::steady_clock::now();
-    const double target = c.oedo.points[k];
+    const double target = o.points[k];
     // Leg: strain-controlled z at the path rate until sz reaches the target (tested every step: exact stop),
     // lateral walls fixed.
     const double from = sim.wall_stress(2);
     const bool loading = from < target;
     Stage leg;
-    leg.name = "oedometer_to_" + c.oedo.names[k];
+    leg.name = "oedometer_to_" + o.names[k];
     leg.axis[2].mode = AxisControl::Mode::Strain;
-    leg.axis[2].rate = loading ? c.oedo.rate : -c.oedo.rate;
+    leg.axis[2].rate = loading ? o.rate : -o.rate;
     leg.stop_stress = target;
     leg.stop_axis = 2;
-    leg.max_steps = c.oedo.max_steps;
-    leg.check_interval = std::max<uint64_t>(1, c.stage_check_interval() / 4);
+    leg.max_steps = o.max_steps;
+    leg.check_interval = std::max<uint64_t>(1, o.check_interval / 4);
     leg.max_particles = max_n;
     StageResult r1 = sim.run_stage(leg, record);
     // Hold: servo on z at the stress reached (never unloading below it on a loading leg, nor reloading above it
@@ -114,26 +121,28 @@ std::vector<OedometerPoint> run_oedometer(Simulation& sim, CrushModel* crush, co
     const double reached = r1.converged ? r1.stop_value : sim.wall_stress(2);
     const double hold_at = loading ? std::max(target, reached) : std::min(target, reached);
     Stage hold;
-    hold.name = "hold_" + c.oedo.names[k];
+    hold.name = "hold_" + o.names[k];
     hold.axis[2].mode = AxisControl::Mode::Stress;
     hold.axis[2].target = hold.axis[2].start = hold_at;
-    hold.ufr_tol = c.oedo.hold_ufr;
-    hold.max_steps = c.oedo.max_steps;
+    hold.ufr_tol = o.hold_ufr;
+    hold.max_steps = o.max_steps;
     hold.check_interval = leg.check_interval;
-    hold.quiet_steps = crush ? c.oedo.quiet_steps : 0;
+    hold.quiet_steps = crush ? o.quiet_steps : 0;
     // The servo may move the wall at least as fast as the leg did: the stress relaxes when the wall stops, and a
     // slower servo would let it dip below the point (an unloading) before it catches up.
-    hold.max_rate = std::max(sim.prm.servo_max_rate, 2 * c.oedo.rate);
-    hold.stress_tol = c.oedo.hold_stress_tol;
+    hold.max_rate = std::max(sim.prm.servo_max_rate, 2 * o.rate);
+    hold.stress_tol = o.hold_stress_tol;
     hold.max_particles = max_n;
     StageResult r2 = r1.avalanche ? StageResult{} : sim.run_stage(hold, record);
     OedometerPoint p;
-    p.name = c.oedo.names[k];
+    p.name = o.names[k];
     p.checkpoint = out + "/point_" + p.name + ".h5";
     std::vector<std::pair<std::string, std::vector<double>>> extra;
     if (crush) extra.push_back({"crushing", crush->save()});
-    write_checkpoint(sim, p.checkpoint, {{"point", p.name}, {"job_source", c.source}, {"config", c.raw}}, extra);
-    p.row = table2_row(sim, crush, p.name, c.grading);
+    std::map<std::string, std::string> prov = provenance;
+    prov["point"] = p.name;
+    write_checkpoint(sim, p.checkpoint, prov, extra);
+    p.row = table2_row(sim, crush, p.name, gp);
     if (crush) {
       p.proximity = out + "/proximity_" + p.name;
       p.proximity_counts = write_proximity(sim, *crush, p.proximity);

@@ -3,11 +3,11 @@
 // at constant eta = q/p of §5 (Fig. 16, Table 4), stopped at a grading index I_G or at a mean stress p.
 #pragma once
 #include <functional>
+#include <map>
 #include <string>
 #include <vector>
 
 #include "probes/results_table.hpp"
-#include "solver/config.hpp"
 #include "solver/crushing/crushing.hpp"
 
 namespace cp {
@@ -52,9 +52,27 @@ struct OedometerPoint {
   double wall_clock_s = 0;
 };
 
+// The oedometric path of the paper (§4.2, Fig. 5b): lateral walls fixed, sigma_z loaded to A, on to B,
+// unloaded to C; a checkpoint at each point.
+struct OedometerSpec {
+  std::vector<double> points = {31.5e6, 50e6, 31.5e6};   // sigma_z targets [Pa] (A, B, C)
+  std::vector<std::string> names = {"A", "B", "C"};
+  double rate = 20.0;           // axial strain rate while loading/unloading [1/s] (inertial number << 1e-3)
+  double hold_ufr = 5e-3;       // equilibrium at each point
+  double hold_stress_tol = 5e-4; // |sz - target| / target at the end of each hold (the exact-stop bound)
+  uint64_t quiet_steps = 20000; // with crushing: each hold lasts until no grain has broken for this many steps
+  double avalanche_factor = 6;  // the path stops (a crushing runaway) when N exceeds this x its initial count
+  uint64_t max_steps = 3000000; // per leg
+  std::string probe_at = "A";   // an envelope after the path: the point probed
+  uint64_t check_interval = 2000;  // steps between a leg's checks and path rows (a quarter of it while loading)
+  static std::vector<std::string> point_names(size_t n);  // "A", "B", ...
+};
+
 // Runs the path; writes <out>/point_<name>.h5 checkpoints (with the crushing state as the extra array
-// "crushing") and returns one row per point. `path` collects (sz, sx, sy, porosity, events, I_G, N) rows.
-std::vector<OedometerPoint> run_oedometer(Simulation& sim, CrushModel* crush, const JobConfig& c, const std::string& out,
+// "crushing", and `provenance` plus the point's name) and returns one row per point. `path` collects
+// (sz, sx, sy, porosity, events, I_G, N) rows.
+std::vector<OedometerPoint> run_oedometer(Simulation& sim, CrushModel* crush, const OedometerSpec& o, const GradingParams& gp,
+                                          const std::string& out, const std::map<std::string, std::string>& provenance,
                                           ResultsTable* path, const std::function<void(const Simulation&, const State&)>& progress = {});
 
 // Radial path in the triaxial plane (paper §5, Fig. 16a): sigma_z = p (1 + 2 eta/3), sigma_x = sigma_y =

@@ -1,16 +1,11 @@
 #include "probes/probe.hpp"
 
 #include <cmath>
+#include <optional>
 
 namespace cp {
 
-double angle_deg(double y, double x) {
-  double a = std::atan2(y, x) * 180.0 / kPi;
-  if (a < 0) a += 360.0;
-  return a;
-}
-
-double ProbeResult::alpha_strain_rendulic() const { return angle_deg(dez(), der()); }
+double ProbeResult::alpha_strain_rendulic() const { return Rendulic::of(dstrain).angle_deg(); }
 double ProbeResult::alpha_strain_xz() const { return angle_deg(dstrain[2], 0.5 * (dstrain[0] + dstrain[1])); }
 
 std::array<double, 3> probe_increment(const ProbeSpec& p, const State& s) {
@@ -22,8 +17,7 @@ std::array<double, 3> probe_increment(const ProbeSpec& p, const State& s) {
   double dsx, dsz;
   if (p.convention == "rendulic") {
     // eq 8-9: |ds| = sqrt(dsr^2 + dsz^2), dsr = sqrt(2) dsx = sqrt(2) dsy
-    dsz = mag * std::sin(a);
-    dsx = mag * std::cos(a) / std::sqrt(2.0);
+    return Rendulic{mag * std::cos(a), mag * std::sin(a)}.xyz();
   } else if (p.convention == "xz") {
     // alpha = atan(dsz/dsx) with the same norm |ds| = sqrt(2 dsx^2 + dsz^2)
     const double c = std::cos(a), sn = std::sin(a);
@@ -98,10 +92,11 @@ void drive_stress_path(Simulation& sim, const ProbeSpec& spec, const std::array<
   r.dstrain = strain_now();
 }
 
-ProbeResult run_probe(const Simulation& start, const ProbeSpec& spec, ModelMode mode, const StepHook* crush) {
+ProbeResult run_probe(const Simulation& start, const ProbeSpec& spec, ModelMode mode, const CrushModel* crush) {
   Simulation sim = start;
-  std::unique_ptr<StepHook> hook = crush ? crush->clone() : nullptr;
-  sim.hook = hook.get();
+  std::optional<CrushModel> hook;
+  if (crush) hook.emplace(*crush);
+  sim.hook = hook ? &*hook : nullptr;
   sim.prm.mode = mode;
   ProbeResult r;
   r.alpha_deg = spec.alpha_deg;
@@ -110,24 +105,21 @@ ProbeResult run_probe(const Simulation& start, const ProbeSpec& spec, ModelMode 
   const State s0 = sim.measure();
   r.dsigma = probe_increment(spec, s0);
   const double dnorm = std::sqrt(r.dsigma[0] * r.dsigma[0] + r.dsigma[1] * r.dsigma[1] + r.dsigma[2] * r.dsigma[2]);
-  const uint64_t ev0 = hook ? hook->event_count() : 0;
-  const size_t ids0 = hook ? hook->event_ids().size() : 0;
+  const uint64_t ev0 = hook ? hook->total_events() : 0;
+  const size_t ids0 = hook ? hook->events().size() : 0;
   const double ml0 = hook ? hook->mass_lost() : 0;
-  double mass0 = 0;
-  for (size_t k = 0; k < sim.p.size(); ++k)  // true mass (no density scaling), as the crushing bookkeeping
-    mass0 += sim.materials[sim.p.mat[k]].density * 4.0 / 3.0 * kPi * std::pow(sim.p.r[k], 3);
+  const double mass0 = solid_mass(sim);  // true masses (no density scaling), as the crushing bookkeeping
   std::array<double, 3> to;
   for (int a = 0; a < 3; ++a) to[a] = s0.stress[a] + r.dsigma[a];
   drive_stress_path(sim, spec, s0.stress, to, dnorm, r);
   if (hook) {
-    r.crush_events = hook->event_count() - ev0;
+    r.crush_events = hook->total_events() - ev0;
     r.mass_lost_fraction = mass0 > 0 ? (hook->mass_lost() - ml0) / mass0 : 0;
-    const std::vector<uint64_t> ids = hook->event_ids();
-    r.crushed_ids.assign(ids.begin() + std::min(ids0, ids.size()), ids.end());
-    if (const auto* cm = dynamic_cast<const CrushModel*>(hook.get())) {
-      const auto& ev = cm->events();
-      r.crush_log.assign(ev.begin() + std::min(ids0, ev.size()), ev.end());
-      for (auto& e : r.crush_log) e.step -= s0.step;
+    const auto& ev = hook->events();
+    r.crush_log.assign(ev.begin() + std::min(ids0, ev.size()), ev.end());
+    for (auto& e : r.crush_log) {
+      r.crushed_ids.push_back(e.id);
+      e.step -= s0.step;
     }
   }
   return r;

@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "probes/rendulic.hpp"
 #include "solver/crushing/crushing.hpp"
 #include "solver/simulation.hpp"
 
@@ -34,7 +35,7 @@ struct ProbeResult {
   std::array<double, 3> dsigma{};   // applied increment [Pa] (x, y, z)
   std::array<double, 3> dstrain{};  // strain increment (compression positive) (x, y, z)
   double dez() const { return dstrain[2]; }
-  double der() const { return std::sqrt(2.0) * 0.5 * (dstrain[0] + dstrain[1]); }  // eq 8 analogue
+  double der() const { return Rendulic::of(dstrain).r; }  // eq 8 analogue
   double alpha_strain_rendulic() const;  // eq 10, degrees in [0, 360)
   double alpha_strain_xz() const;        // atan(dez / dex)
   uint64_t steps = 0;
@@ -50,7 +51,6 @@ struct ProbeResult {
 };
 
 std::array<double, 3> probe_increment(const ProbeSpec& p, const State& s);
-double angle_deg(double y, double x);  // atan2 mapped to [0, 360)
 
 // Drives `sim` in place (its own hook, its own mode) along a straight stress path from `from` to `to`: servo
 // ramp over spec.ramp_steps, then hold until equilibrium (the two stages of run_probe). `dnorm` is the stress
@@ -59,9 +59,9 @@ double angle_deg(double y, double x);  // atan2 mapped to [0, 360)
 void drive_stress_path(Simulation& sim, const ProbeSpec& spec, const std::array<double, 3>& from,
                        const std::array<double, 3>& to, double dnorm, ProbeResult& r);
 
-// Runs one probe on a copy of `start` in `mode`. `crush`: the crushing hook to use in reference mode
-// (copied internally, may be null for an uncrushable material).
-ProbeResult run_probe(const Simulation& start, const ProbeSpec& spec, ModelMode mode, const StepHook* crush = nullptr);
+// Runs one probe on a copy of `start` in `mode`. `crush`: the crushing model in its state at `start` (copied for
+// the probe, so many probes branch from one state; null for an uncrushable material).
+ProbeResult run_probe(const Simulation& start, const ProbeSpec& spec, ModelMode mode, const CrushModel* crush = nullptr);
 
 // The parallel decomposition of one direction (eqs 12–16).
 struct ParallelProbe {

@@ -3,12 +3,15 @@
 #include <fmt/core.h>
 
 #include "solver/io/io_util.hpp"
+#include "solver/version.hpp"
 
 namespace cp {
 
 void ResultsTable::write(const std::string& stem) const {
+  std::map<std::string, std::string> meta = attrs;
+  meta["crushprobe_version"] = version_string();
   std::string csv;
-  for (const auto& [k, v] : attrs) csv += "# " + k + ": " + v + "\n";
+  for (const auto& [k, v] : meta) csv += "# " + k + ": " + v + "\n";
   for (size_t c = 0; c < names.size(); ++c) csv += (c ? "," : "") + names[c];
   csv += "\n";
   const size_t rows = cols.empty() ? 0 : cols[0].size();
@@ -21,7 +24,7 @@ void ResultsTable::write(const std::string& stem) const {
   try {
     io::H5 f(H5Fcreate(tmp.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), H5Fclose, "cannot create " + tmp);
     for (size_t c = 0; c < names.size(); ++c) io::write_array<double>(f, names[c], cols[c]);
-    for (const auto& [k, v] : attrs) io::set_attr(f, k, v);
+    for (const auto& [k, v] : meta) io::set_attr(f, k, v);
     f.close("cannot close " + tmp);
     io::commit_tmp(tmp, path);
   } catch (const std::exception& e) {

@@ -119,20 +119,18 @@ struct StageResult {
   bool avalanche = false;           // stopped by Stage::max_particles
 };
 
-// A snapshot of the macroscopic state (what the history file records).
 // A hook run at the end of every step (after integration), with the forces of that step still available
-// through for_each_contact / for_each_wall_contact. Grain crushing is such a hook: it may add and remove grains
-// and must then call Simulation::mark_topology_changed(). Hooks with state must checkpoint it themselves.
+// through for_each_contact / for_each_wall_contact. Grain crushing is such a hook: it changes the particle set
+// through Simulation::replace_particles(). Hooks with state must checkpoint it themselves.
 class Simulation;
 struct StepHook {
   virtual ~StepHook() = default;
   virtual void after_step(Simulation& sim) = 0;
-  // Probes branch many runs from one state: each branch gets its own copy of the hook.
-  virtual std::unique_ptr<StepHook> clone() const { return nullptr; }
-  virtual uint64_t event_count() const { return 0; }   // e.g. crushing events so far
-  virtual double mass_lost() const { return 0; }       // [kg] removed from the model so far
-  virtual std::vector<uint64_t> event_ids() const { return {}; }  // ids of the grains that broke, in order
+  // Events so far (e.g. breakages): a stage with quiet_steps waits until none has occurred for that long.
+  virtual uint64_t event_count() const = 0;
 };
+
+// A snapshot of the macroscopic state (what the history file records).
 
 struct State {
   uint64_t step = 0;
@@ -182,6 +180,8 @@ class Simulation {
   void update_time_step();
   double rayleigh_time() const;
   double grain_mass(size_t k) const;  // density scaling and selective mass scaling included
+  // The grain's true mass: material density, no scaling (the bookkeeping of crushing, gradings, mass lost).
+  double true_mass(size_t k) const { return materials[p.mat[k]].density * 4.0 / 3.0 * kPi * p.r[k] * p.r[k] * p.r[k]; }
 
   void step();
   // Evaluate forces on the current state without integrating (frozen-state comparisons); histories are updated

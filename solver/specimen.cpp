@@ -118,6 +118,16 @@ void generate_specimen(Simulation& sim, const SpecimenSpec& spec) {
   sim.prm.seed = spec.seed;
 }
 
+Simulation generated_specimen(const SpecimenSpec& spec, const Material& grains, const WallMaterial& walls, const SolverParams& prm) {
+  Simulation sim;
+  sim.materials[0] = grains;
+  sim.wall_material = walls;
+  sim.prm = prm;
+  generate_specimen(sim, spec);
+  sim.init();
+  return sim;
+}
+
 Stage isotropic_stage(double pressure, double friction_during, uint64_t max_steps) {
   Stage s;
   s.name = "isotropic";
@@ -142,21 +152,51 @@ std::function<void(const Simulation&, const State&)> named(const StageCallback& 
 StageResult compact(Simulation& sim, const ConfinementSpec& c, uint64_t check_interval, const StageCallback& on_check) {
   Stage comp = isotropic_stage(c.approach * c.pressure, c.friction, c.max_steps);
   comp.name = "compaction";
-  comp.max_rate = c.max_rate;
+  comp.max_rate = c.max_rate > 0 ? c.max_rate : -1;
   comp.ufr_tol = c.compaction_ufr;
+  comp.stress_tol = c.compaction_stress_tol;
   comp.check_interval = check_interval;
   return sim.run_stage(comp, named(on_check, comp.name));
 }
 
 StageResult confinement_hold(Simulation& sim, const ConfinementSpec& c, uint64_t check_interval, const StageCallback& on_check) {
-  Stage hold = isotropic_stage(c.pressure, -1, c.max_steps);
+  Stage hold = isotropic_stage(c.pressure, -1, c.hold_max_steps > 0 ? c.hold_max_steps : c.max_steps);
   hold.name = "hold";
-  for (auto& a : hold.axis) a.start = -1;  // ramp from the stress the compaction left
+  if (c.ramp_steps > 0)
+    for (auto& a : hold.axis) a.start = -1;  // ramp from the stress the compaction left (else: the pressure at once)
   hold.ramp_steps = c.ramp_steps;
+  hold.min_steps = c.hold_min_steps;
   hold.ufr_tol = c.hold_ufr;
   hold.stress_tol = c.stress_tol;
   hold.check_interval = check_interval;
   return sim.run_stage(hold, named(on_check, hold.name));
+}
+
+ConfinementSpec legacy_confinement(double pressure, uint64_t hold_steps) {
+  ConfinementSpec c;
+  c.pressure = pressure;
+  c.friction = 0.0;
+  c.max_steps = 60000;
+  c.max_rate = 200;
+  c.compaction_ufr = 5e-3;
+  c.approach = 1.0;
+  c.ramp_steps = 0;
+  c.hold_ufr = 1e-3;
+  c.stress_tol = 0.01;
+  c.hold_min_steps = c.hold_max_steps = hold_steps;
+  return c;
+}
+
+ConfinementSpec packing_spec(double pressure, double friction, uint64_t max_steps, double ufr, double stress_tol) {
+  ConfinementSpec c;
+  c.pressure = pressure;
+  c.friction = friction;
+  c.max_steps = max_steps;
+  c.max_rate = 0;
+  c.compaction_ufr = ufr;
+  c.compaction_stress_tol = stress_tol;
+  c.approach = 1.0;
+  return c;
 }
 
 ConfinementResult confine(Simulation& sim, const ConfinementSpec& c, uint64_t check_interval, const StageCallback& on_check) {

@@ -19,9 +19,7 @@ name = "S"
 checkpoint = "S.h5"
 [state.prepare]
 grains = 150
-pressure = 1e6
 seed = 5
-hold_steps = 500
 [probe]
 directions = 3
 magnitude = 0.05

@@ -49,6 +49,6 @@ n2=$(($(wc -l < "$dir/out/calibration_trials.csv") - 1))
 [ "$n1" = "$n2" ] || fail "rerun computed new trials ($n1 -> $n2)"
 sed 's/^parallel = 2$/parallel = 2\nbogus = 1/' "$dir/calib.toml" > "$dir/bad.toml"
 "$exe" calibrate "$dir/bad.toml" > /dev/null 2> "$dir/err"; rc=$?
-[ "$rc" = 2 ] && [ "$(wc -l < "$dir/err")" = 1 ] && grep -q "bad.toml: key 'calibration.bogus': unknown key" "$dir/err" \
+[ "$rc" = 2 ] && [ "$(wc -l < "$dir/err")" = 1 ] && grep -q "bad.toml: line [0-9]*: key 'calibration.bogus': unknown key" "$dir/err" \
   || { cat "$dir/err"; fail "bad key: rc $rc"; }
 echo "cli_calibrate: ok ($n1 trials)"

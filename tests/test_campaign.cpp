@@ -7,7 +7,7 @@
 #include <fstream>
 #include <sstream>
 
-#include "probes/campaign.hpp"
+#include "app/campaign_file.hpp"
 #include "solver/io/checkpoint.hpp"
 #include "tests/test_util.hpp"
 
@@ -113,10 +113,10 @@ ig_stop = 0.75
   std::string tr = text;
   tr.replace(tr.find("checkpoint = \"/abs/b.h5\"\n"), std::string("checkpoint = \"/abs/b.h5\"\n").size(), radial);
   const Campaign cr = parse_campaign(tr, "/some/dir/k.toml");
-  ASSERT_TRUE(cr.states[1].prepare && cr.states[1].prepare->radial);
-  EXPECT_EQ(cr.states[1].prepare->radial->eta, 0.75);
-  EXPECT_EQ(cr.states[1].prepare->radial->ig_stop, 0.75);
-  EXPECT_EQ(cr.states[1].prepare->radial->p_stop, 0.0);
+  ASSERT_TRUE(cr.states[1].prepare && cr.states[1].preparation.radial);
+  EXPECT_EQ(cr.states[1].preparation.path.eta, 0.75);
+  EXPECT_EQ(cr.states[1].preparation.path.ig_stop, 0.75);
+  EXPECT_EQ(cr.states[1].preparation.path.p_stop, 0.0);
   auto bad_r = [&](const std::string& from, const std::string& to, const std::string& key) { rejects(tr, from, to, key); };
   bad_r("eta = 0.75", "eta = 3.5", "state[1].prepare.eta");
   bad_r("ig_stop = 0.75", "ig_stop = -1", "state[1].prepare.ig_stop");

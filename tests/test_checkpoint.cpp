@@ -10,6 +10,7 @@
 #include <fstream>
 
 #include "solver/io/checkpoint.hpp"
+#include "solver/version.hpp"
 #include "solver/specimen.hpp"
 
 namespace fs = std::filesystem;
@@ -103,7 +104,7 @@ void restart_matches_continuous_run(double wall_mu) {
   EXPECT_EQ(read_checkpoint_extra(ck.string(), "counters"), (std::vector<double>{1.0, 2.5, 42.0}));
   const auto prov = read_checkpoint_provenance(ck.string());
   EXPECT_EQ(prov.at("command"), "test_checkpoint");
-  EXPECT_EQ(prov.at("crushprobe_version"), CRUSHPROBE_VERSION);
+  EXPECT_EQ(prov.at("crushprobe_version"), std::string(version_string()));
   EXPECT_EQ(prov.at("density_scale"), "1");
 }
 

@@ -8,28 +8,23 @@
 #include <filesystem>
 
 #include "probes/paths.hpp"
-#include "solver/config.hpp"
+#include "app/job_file.hpp"
 
 using namespace cp;
 
 namespace {
 const JobConfig& config() {
-  static const JobConfig c = parse_config(default_config_text(), "<embedded default>");
+  static const JobConfig c = parse_job_file(default_config_text(), "<embedded default>");
   return c;
 }
 const Simulation& confined() {
   static const Simulation s = [] {
     const JobConfig& c = config();
-    Simulation sim;
-    sim.materials[0] = c.material;
-    sim.wall_material = c.walls;
-    sim.prm = c.solver;
-    sim.prm.threads = 2;
-    generate_specimen(sim, c.specimen);
-    sim.prm.seed = c.specimen.seed;
-    sim.init();
+    SolverParams prm = c.solver;
+    prm.threads = 2;
+    Simulation sim = generated_specimen(c.specimen, c.material, c.walls, prm);
     confine(sim, c.confinement, c.stage_check_interval());
-    sim.prm.mass_floor_radius = *std::min_element(sim.p.r.begin(), sim.p.r.end());  // as the app does
+    apply_fragment_mass_scaling(sim, c.crushing);  // as the app does
     return sim;
   }();
   return s;
@@ -40,15 +35,14 @@ struct Branch {
 };
 // Runs the oedometric points from `start` (its crushing state in `crush`); returns the events of the last leg.
 uint64_t run_points(Simulation& sim, CrushModel& crush, const std::vector<double>& points, const char* tag) {
-  JobConfig c = config();
-  c.oedo.points = points;
-  c.oedo.names.clear();
-  for (size_t k = 0; k < points.size(); ++k) c.oedo.names.push_back(std::string(1, char('A' + k)));
+  OedometerSpec o = config().oedo;
+  o.points = points;
+  o.names = OedometerSpec::point_names(points.size());
   const auto dir = std::filesystem::temp_directory_path() / (std::string("crushprobe_exact_stop_") + tag);
   std::filesystem::create_directories(dir);
   sim.hook = &crush;
   const uint64_t before = crush.total_events();
-  const auto pts = run_oedometer(sim, &crush, c, dir.string(), nullptr);
+  const auto pts = run_oedometer(sim, &crush, o, config().crushing.grading, dir.string(), {}, nullptr);
   std::filesystem::remove_all(dir);
   EXPECT_EQ(pts.size(), points.size());
   for (const auto& p : pts) EXPECT_LE(p.overshoot, 5e-4) << tag << " point " << p.name;
@@ -58,7 +52,7 @@ uint64_t run_points(Simulation& sim, CrushModel& crush, const std::vector<double
 
 TEST(ExactStop, NormallyConsolidatedPointACrushesOnLoadingOnly) {
   Simulation a = confined();
-  CrushModel ca(config().crush);
+  CrushModel ca(config().crushing.params);
   ASSERT_GT(run_points(a, ca, {31.5e6}, "A"), 0u);  // the calibrated model crushes on the way to A
   {
     Simulation s = a;
@@ -74,7 +68,7 @@ TEST(ExactStop, NormallyConsolidatedPointACrushesOnLoadingOnly) {
 
 TEST(ExactStop, OvershotAndUnloadedPointACrushesUnderNeither) {
   Simulation a = confined();
-  CrushModel ca(config().crush);
+  CrushModel ca(config().crushing.params);
   run_points(a, ca, {31.5e6 * 1.03, 31.5e6}, "overshot");
   {
     Simulation s = a;

@@ -5,6 +5,7 @@
 #include <filesystem>
 
 #include "probes/paths.hpp"
+#include "app/job_file.hpp"
 #include "solver/io/checkpoint.hpp"
 #include "tests/test_util.hpp"
 
@@ -12,15 +13,15 @@ using namespace cp;
 
 TEST(Oedometer, PathReachesPointsWithFixedLateralWallsAndCrushes) {
   Simulation sim = cp::testing::confined_specimen(300, 1e6, 41);
-  JobConfig c = parse_config(std::string("[crushing]\nsigma_lim0 = 6e8\n") + cp::testing::kTestCrushKeys +
+  JobConfig c = parse_job_file(std::string("[job]\nkind = \"oedometer\"\n[crushing]\nsigma_lim0 = 6e8\n") + cp::testing::kTestCrushKeys +
                                  "[oedometer]\npoints = [4e6, 2e6]\nrate = 50.0\n", "t.toml");
-  CrushModel crush(c.crush);
+  CrushModel crush(c.crushing.params);
   sim.hook = &crush;
   const double Lx = sim.length(0), Ly = sim.length(1);
   const auto dir = std::filesystem::temp_directory_path() / "crushprobe_test_paths";
   std::filesystem::create_directories(dir);
   ResultsTable path;
-  const auto pts = run_oedometer(sim, &crush, c, dir.string(), &path);
+  const auto pts = run_oedometer(sim, &crush, c.oedo, c.crushing.grading, dir.string(), {}, &path);
   ASSERT_EQ(pts.size(), 2u);
   EXPECT_EQ(sim.length(0), Lx);  // oedometric: lateral walls never move
   EXPECT_EQ(sim.length(1), Ly);
@@ -33,7 +34,7 @@ TEST(Oedometer, PathReachesPointsWithFixedLateralWallsAndCrushes) {
   EXPECT_GT(pts[1].row.sx / pts[1].row.sz, pts[0].row.sx / pts[0].row.sz);  // unloading raises K0 (Table 2: C > A)
   // The checkpoint at A carries the crushing counters.
   const auto saved = read_checkpoint_extra(pts[0].checkpoint, "crushing");
-  CrushModel back(c.crush);
+  CrushModel back(c.crushing.params);
   back.restore(saved);
   EXPECT_EQ(back.total_events(), pts[0].row.events);
   EXPECT_FALSE(path.cols.empty());
@@ -45,10 +46,10 @@ TEST(Oedometer, PathReachesPointsWithFixedLateralWallsAndCrushes) {
 // tolerance; the old check every few hundred steps overshot by 0.9-3.7 %.
 TEST(Oedometer, LegsStopExactlyAndHoldsKeepTheStressReached) {
   Simulation sim = cp::testing::confined_specimen(300, 1e6, 44);
-  JobConfig c = parse_config("[oedometer]\npoints = [4e6, 2e6]\nrate = 50.0\n", "t.toml");
+  JobConfig c = parse_job_file("[job]\nkind = \"oedometer\"\n[oedometer]\npoints = [4e6, 2e6]\nrate = 50.0\n", "t.toml");
   const auto dir = std::filesystem::temp_directory_path() / "crushprobe_test_paths_exact";
   std::filesystem::create_directories(dir);
-  const auto pts = run_oedometer(sim, nullptr, c, dir.string(), nullptr);
+  const auto pts = run_oedometer(sim, nullptr, c.oedo, c.crushing.grading, dir.string(), {}, nullptr);
   ASSERT_EQ(pts.size(), 2u);
   for (const auto& p : pts) {
     EXPECT_LE(p.overshoot, 5e-4) << p.name;
@@ -80,13 +81,13 @@ TEST(Confinement, ArrivesWithoutOvershoot) {
 // grains): here weak grains and a low avalanche factor make the first leg exceed 1.2 N0.
 TEST(Oedometer, AvalancheStopsThePathWithADiagnosis) {
   Simulation sim = cp::testing::confined_specimen(300, 1e6, 46);
-  JobConfig c = parse_config("[crushing]\nsigma_lim0 = 3e8\nmin_diameter = 0.0\n[oedometer]\npoints = [20e6, 30e6]\n"
+  JobConfig c = parse_job_file("[job]\nkind = \"oedometer\"\n[crushing]\nsigma_lim0 = 3e8\nmin_diameter = 0.0\n[oedometer]\npoints = [20e6, 30e6]\n"
                              "rate = 50.0\navalanche_factor = 1.2\n", "t.toml");
-  CrushModel crush(c.crush);
+  CrushModel crush(c.crushing.params);
   sim.hook = &crush;
   const auto dir = std::filesystem::temp_directory_path() / "crushprobe_test_paths_avalanche";
   std::filesystem::create_directories(dir);
-  const auto pts = run_oedometer(sim, &crush, c, dir.string(), nullptr);
+  const auto pts = run_oedometer(sim, &crush, c.oedo, c.crushing.grading, dir.string(), {}, nullptr);
   ASSERT_EQ(pts.size(), 1u);  // stopped on the way to the first point
   EXPECT_NE(pts[0].failed.find("avalanche"), std::string::npos) << pts[0].failed;
   EXPECT_LE(sim.p.size(), 360u + 14 * 300u);  // stopped at the first check past 1.2 N0 (one check's breaks on top)
@@ -97,12 +98,12 @@ TEST(Oedometer, AvalancheStopsThePathWithADiagnosis) {
 // (it did: the leg ran on to 900 MPa).
 TEST(Oedometer, HugeProgressIntervalStillStopsAtThePoint) {
   Simulation sim = cp::testing::confined_specimen(300, 1e6, 42);
-  JobConfig c = parse_config("[job]\nprogress_interval = 1000000000\n[oedometer]\npoints = [3e6]\nrate = 50.0\n",
+  JobConfig c = parse_job_file("[job]\nkind = \"oedometer\"\nprogress_interval = 1000000000\n[oedometer]\npoints = [3e6]\nrate = 50.0\n",
                              "t.toml");
   ASSERT_EQ(c.stage_check_interval(), JobConfig::kMaxStageCheck);
   const auto dir = std::filesystem::temp_directory_path() / "crushprobe_test_paths_huge";
   std::filesystem::create_directories(dir);
-  const auto pts = run_oedometer(sim, nullptr, c, dir.string(), nullptr);
+  const auto pts = run_oedometer(sim, nullptr, c.oedo, c.crushing.grading, dir.string(), {}, nullptr);
   ASSERT_EQ(pts.size(), 1u);
   EXPECT_NEAR(pts[0].row.sz / 3e6, 1.0, 0.02);  // servo hold within the default stress tolerance (1 %) + margin
   std::filesystem::remove_all(dir);

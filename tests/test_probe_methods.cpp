@@ -26,7 +26,7 @@ ProbeSpec spec(double alpha, double mag) {
   return p;
 }
 void print(const char* what, const Strain3& e) {
-  std::printf("%-28s de_r %+.4e  de_z %+.4e\n", what, std::sqrt(2.0) * 0.5 * (e[0] + e[1]), e[2]);
+  std::printf("%-28s de_r %+.4e  de_z %+.4e\n", what, Rendulic::of(e).r, e[2]);
 }
 }  // namespace
 
@@ -38,12 +38,12 @@ TEST(LoadUnload, ElasticModelRecoversEverything) {
   print("elastic residual", r.residual);
   // No sliding and no crushing: the residual is only the servo's stop error (stress_tol = 2 % of |ds| on the
   // way back, i.e. up to ~2 % of |de|) plus contacts opened and re-closed at another overlap.
-  EXPECT_LT(rendulic_norm(r.residual), 0.05 * rendulic_norm(r.load.dstrain));
+  EXPECT_LT(Rendulic::of(r.residual).norm(), 0.05 * Rendulic::of(r.load.dstrain).norm());
   for (int a = 0; a < 3; ++a) EXPECT_NEAR(r.recovered()[a] + r.residual[a], r.load.dstrain[a], 1e-18);
 }
 
 TEST(LoadUnload, DecompositionWithCrushing) {
-  const CrushHook hook(crush());
+  const CrushModel hook(crush());
   const LoadUnloadDecomposition d = run_load_unload_decomposition(specimen(), spec(90, 0.5), &hook);
   std::printf("events: load %llu unload %llu; noncrushable %llu\n", (unsigned long long)d.ref.load.crush_events,
               (unsigned long long)d.ref.unload.crush_events, (unsigned long long)d.ep.load.crush_events);
@@ -58,7 +58,7 @@ TEST(LoadUnload, DecompositionWithCrushing) {
   // eq 13 closes by construction; crushing adds compressive (irrecoverable) axial strain.
   for (int a = 0; a < 3; ++a) EXPECT_EQ(d.de_pc()[a], d.de_p()[a] - d.de_pu()[a]);
   EXPECT_GT(d.de_p()[2], d.de_pu()[2]);
-  EXPECT_GT(rendulic_norm(d.de_p()), 0.0);
+  EXPECT_GT(Rendulic::of(d.de_p()).norm(), 0.0);
 }
 
 TEST(PureCrushing, IdentityOfEquation15) {
@@ -69,7 +69,7 @@ TEST(PureCrushing, IdentityOfEquation15) {
   // before the solver's summation order changed and 0.26-0.41 (mean 0.33) after. So the test asserts what must
   // hold in every realization (adding de_pc moves de_ep towards de) and bounds the mean of four seeds at 0.45
   // (the largest single value seen), which a wrong set of broken grains or a wrong strain would exceed.
-  auto norm = [](const Strain3& e) { return std::hypot(std::sqrt(2.0) * 0.5 * (e[0] + e[1]), e[2]); };
+  auto norm = [](const Strain3& e) { return Rendulic::of(e).norm(); };
   double mean = 0;
   const int seeds[] = {31, 32, 33, 34};
   for (int seed : seeds) {

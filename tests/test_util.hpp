@@ -20,24 +20,18 @@ inline CrushParams test_crush_params(double sigma_lim0) {
 // The same as [crushing] keys of a job or campaign file.
 inline const char* kTestCrushKeys = "var = 0.35\ntruncation = 0.0\nmin_diameter = 0.0\n";
 
-// A tiny specimen (n grains, Fontainebleau-like grading) compacted isotropically to `pressure` by the servo,
-// frictionless during compaction, then held with friction mu for `hold_steps` so shear histories exist.
+// A tiny specimen (n grains, Fontainebleau-like grading) confined to `pressure` by the one confinement procedure
+// with the older fixture's numbers (legacy_confinement: compaction frictionless at the pressure itself, then a hold
+// of `hold_steps` with friction mu, so shear histories exist; checks every 100 steps, as the stages then did).
 inline Simulation confined_specimen(size_t n = 300, double pressure = 1e6, uint64_t seed = 7, double mu = 0.35,
                                     uint64_t hold_steps = 2000) {
-  Simulation sim;
   SpecimenSpec spec;
   spec.n_grains = n;
   spec.seed = seed;
-  generate_specimen(sim, spec);
-  sim.materials[0].mu = mu;
-  sim.init();
-  Stage st = isotropic_stage(pressure, 0.0, 60000);
-  st.max_rate = 200;
-  st.ufr_tol = 5e-3;
-  sim.run_stage(st);
-  Stage hold = isotropic_stage(pressure, -1, hold_steps);
-  hold.min_steps = hold_steps;
-  sim.run_stage(hold);
+  Material grains;
+  grains.mu = mu;
+  Simulation sim = generated_specimen(spec, grains);
+  confine(sim, legacy_confinement(pressure, hold_steps), 100);
   return sim;
 }
 

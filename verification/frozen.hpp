@@ -16,18 +16,13 @@ using cp::Vec3;
 
 
 inline Simulation make_packing() {
-  Simulation s;
   cp::SpecimenSpec spec;
-  spec.preset = "custom";
   spec.n_grains = 2000;
   spec.seed = 2016;
-  cp::generate_specimen(s, spec);
-  s.prm.density_scale = 1e4;  // forces do not depend on masses: only a quick packing is needed
-  s.init();
-  cp::Stage iso = cp::isotropic_stage(3e6, 0.35, 8000);
-  iso.ufr_tol = 5e-2;
-  iso.stress_tol = 0.05;
-  s.run_stage(iso);
+  cp::SolverParams prm;
+  prm.density_scale = 1e4;  // forces do not depend on masses: only a quick packing is needed
+  Simulation s = cp::generated_specimen(spec, {}, {}, prm);
+  cp::compact(s, cp::packing_spec(3e6, 0.35, 8000, 5e-2, 0.05), 100);
   cp::Stage shear;
   shear.name = "shear";
   shear.axis[2].mode = cp::AxisControl::Mode::Strain;

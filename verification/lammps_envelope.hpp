@@ -106,7 +106,7 @@ inline Controller controller(const cp::Simulation& base, double alpha_deg) {
 struct ProbeOut {
   std::array<double, 3> de{};      // strain increments (compression positive)
   std::array<double, 3> stress{};  // final wall stresses
-  double der() const { return std::sqrt(2.0) * 0.5 * (de[0] + de[1]); }
+  double der() const { return cp::Rendulic::of(de).r; }
   double dez() const { return de[2]; }
 };
 

@@ -35,19 +35,15 @@ inline std::string ref_dir() { return std::string(CRUSHPROBE_SOURCE_DIR) + "/lam
 // The prepared specimen, at rest, no histories, real masses, damping 0, friction kMu (not yet active in any
 // contact: the packing was frictionless, so the state is in equilibrium without tangential forces).
 inline cp::Simulation prepare() {
-  cp::Simulation s;
   cp::SpecimenSpec spec;
-  spec.preset = "custom";
   spec.n_grains = kGrains;
   spec.seed = kSpecimenSeed;
-  cp::generate_specimen(s, spec);
-  s.materials[0].mu = kMu;
-  s.prm.density_scale = 1e4;  // quick packing: masses x 1e4 (dt x 100); real masses for the compression
-  s.init();
-  cp::Stage iso = cp::isotropic_stage(kPressure, 0.0, 40000);
-  iso.ufr_tol = 1e-3;
-  iso.stress_tol = 0.01;
-  s.run_stage(iso);
+  cp::Material grains;
+  grains.mu = kMu;
+  cp::SolverParams prm;
+  prm.density_scale = 1e4;  // quick packing: masses x 1e4 (dt x 100); real masses for the compression
+  cp::Simulation s = cp::generated_specimen(spec, grains, {}, prm);
+  cp::compact(s, cp::packing_spec(kPressure, 0.0, 40000, 1e-3, 0.01), 100);
   for (auto& v : s.p.v) v.setZero();
   for (auto& w : s.p.w) w.setZero();
   s.import_pair_histories({});

@@ -17,19 +17,15 @@ int main(int argc, char** argv) {
   }
   const std::string dir = argv[1];
   constexpr double kPressure = 1e6, kMu = 0.35;
-  cp::Simulation s;
   cp::SpecimenSpec spec;
-  spec.preset = "custom";
   spec.n_grains = 500;
   spec.seed = 500;
-  cp::generate_specimen(s, spec);
-  s.materials[0].mu = kMu;
-  s.prm.density_scale = 1e4;
-  s.init();
-  cp::Stage iso = cp::isotropic_stage(kPressure, 0.0, 80000);
-  iso.ufr_tol = 1e-4;
-  iso.stress_tol = 1e-3;
-  const cp::StageResult r = s.run_stage(iso);
+  cp::Material grains;
+  grains.mu = kMu;
+  cp::SolverParams prm;
+  prm.density_scale = 1e4;
+  cp::Simulation s = cp::generated_specimen(spec, grains, {}, prm);
+  const cp::StageResult r = cp::compact(s, cp::packing_spec(kPressure, 0.0, 80000, 1e-4, 1e-3), 100);
   for (auto& v : s.p.v) v.setZero();
   for (auto& w : s.p.w) w.setZero();
   s.import_pair_histories({});

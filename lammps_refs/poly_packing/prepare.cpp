@@ -19,20 +19,20 @@ int main(int argc, char** argv) {
   }
   const std::string dir = argv[1];
   constexpr double kMu = 0.35, kPressure = 1e6, kGdot = 100.0;  // shear rate [1/s]
-  cp::Simulation s;
   cp::SpecimenSpec spec;
-  spec.preset = "custom";
   spec.n_grains = 200;
   spec.seed = 2021;
-  cp::generate_specimen(s, spec);
-  s.materials[0].mu = kMu;
-  s.prm.density_scale = 1e4;  // quick packing
-  s.init();
-  cp::Stage iso = cp::isotropic_stage(kPressure, 0.0, 60000);
-  iso.ufr_tol = 5e-3;
-  s.run_stage(iso);
-  cp::Stage hold = cp::isotropic_stage(kPressure, -1, 20000);
-  s.run_stage(hold);
+  cp::Material grains;
+  grains.mu = kMu;
+  cp::SolverParams prm;
+  prm.density_scale = 1e4;  // quick packing
+  cp::Simulation s = cp::generated_specimen(spec, grains, {}, prm);
+  cp::ConfinementSpec conf = cp::packing_spec(kPressure, 0.0, 60000, 5e-3, 0.01);
+  conf.ramp_steps = 0;  // then held at the pressure with friction until equilibrium (at most 20000 steps)
+  conf.hold_ufr = 1e-3;
+  conf.stress_tol = 0.01;
+  conf.hold_max_steps = 20000;
+  cp::confine(s, conf, 100);
   s.import_pair_histories({});
   for (auto& ws : s.wall_shear) std::fill(ws.begin(), ws.end(), cp::Vec3::Zero());
   s.prm.density_scale = 1.0;

@@ -146,7 +146,7 @@ void CrushModel::apply(Simulation& sim, std::vector<Candidate> cand) {
     e.radius = p.r[k];
     e.force = c.force;
     e.limit_force = c.limit;
-    e.mother_mass = sim.materials[p.mat[k]].density * 4.0 / 3.0 * kPi * p.r[k] * p.r[k] * p.r[k];
+    e.mother_mass = sim.true_mass(k);
     e.mass_lost = e.mother_mass * (1.0 - keep);
     e.rotation = split_rotation(prm_.orientation, sim.prm.seed, c.id);
     const Eigen::Matrix3d R = e.rotation.toRotationMatrix();
@@ -193,14 +193,29 @@ void CrushModel::apply(Simulation& sim, std::vector<Candidate> cand) {
 }
 
 std::vector<double> CrushModel::save() const {
-  std::vector<double> s{1.0, assigned_ ? 1.0 : 0.0, double(total_events_), mass_lost_, double(by_gen_.size())};
+  std::vector<double> s{2.0, assigned_ ? 1.0 : 0.0, double(total_events_), mass_lost_, double(by_gen_.size())};
   for (uint64_t c : by_gen_) s.push_back(double(c));
+  for (double v : {prm_.sigma_lim0, prm_.d0, prm_.m, prm_.var, prm_.truncation}) s.push_back(v);
   return s;
 }
 
+namespace {
+constexpr size_t kStrengthLawSize = 5;
+bool well_formed(const std::vector<double>& s) {
+  if (s.size() < 5 || (s[0] != 1.0 && s[0] != 2.0) || !(s[4] >= 0)) return false;
+  return s.size() == 5 + (size_t)s[4] + (s[0] == 2.0 ? kStrengthLawSize : 0);
+}
+}  // namespace
+
+bool CrushModel::saved_strength_law(const std::vector<double>& s, CrushParams& out) {
+  if (!well_formed(s) || s[0] != 2.0) return false;
+  const double* q = s.data() + 5 + (size_t)s[4];
+  out.sigma_lim0 = q[0], out.d0 = q[1], out.m = q[2], out.var = q[3], out.truncation = q[4];
+  return true;
+}
+
 void CrushModel::restore(const std::vector<double>& s) {
-  if (s.size() < 5 || s[0] != 1.0 || s.size() != 5 + (size_t)s[4])
-    throw InputError("crushing state: malformed or unknown version");
+  if (!well_formed(s)) throw InputError("crushing state: malformed or unknown version");
   assigned_ = s[1] != 0;
   total_events_ = (uint64_t)s[2];
   mass_lost_ = s[3];
@@ -218,10 +233,16 @@ std::vector<uint64_t> particles_by_generation(const Particles& p) {
   return c;
 }
 
+bool apply_fragment_mass_scaling(Simulation& sim, const CrushingSpec& c) {
+  if (!c.enabled || !c.fragment_mass_scaling || sim.prm.mass_floor_radius > 0 || sim.p.size() == 0) return false;
+  sim.prm.mass_floor_radius = *std::min_element(sim.p.r.begin(), sim.p.r.end());
+  return true;
+}
+
 double solid_mass(const Simulation& sim) {
   double m = 0;
   for (size_t k = 0; k < sim.p.size(); ++k)
-    m += sim.materials[sim.p.mat[k]].density * 4.0 / 3.0 * kPi * sim.p.r[k] * sim.p.r[k] * sim.p.r[k];
+    m += sim.true_mass(k);
   return m;
 }
 

@@ -25,6 +25,7 @@
 #include <string>
 #include <vector>
 
+#include "solver/crushing/grading.hpp"
 #include "solver/crushing/splits.hpp"
 #include "solver/simulation.hpp"
 
@@ -83,13 +84,7 @@ class CrushModel : public StepHook {
   // (the step hook's test; ratio 0 then means "intact"). Grains finer than min_diameter get ratio 0.
   struct Worst { double ratio = 0, force = 0, limit = 0; };
   std::vector<Worst> worst_contacts(const Simulation& sim, bool only_failing) const;
-  std::unique_ptr<StepHook> clone() const override { return std::make_unique<CrushModel>(*this); }
   uint64_t event_count() const override { return total_events_; }
-  std::vector<uint64_t> event_ids() const override {
-    std::vector<uint64_t> ids;
-    for (const auto& e : events_) ids.push_back(e.id);
-    return ids;
-  }
   // Break the grains with these ids now, whatever their strength (the "pure crushing" probe, paper §4.3).
   // Unknown ids are ignored. Returns the number broken.
   size_t break_grains(Simulation& sim, const std::vector<uint64_t>& ids);
@@ -97,14 +92,17 @@ class CrushModel : public StepHook {
   const std::vector<CrushEvent>& events() const { return events_; }
   void clear_events() { events_.clear(); }
   uint64_t total_events() const { return total_events_; }
-  double mass_lost() const override { return mass_lost_; }
+  double mass_lost() const { return mass_lost_; }
   // Events counted by the mother's generation (index 0: original grains broke).
   const std::vector<uint64_t>& events_by_generation() const { return by_gen_; }
 
-  // Counters only (strengths live in Particles::strength, events are a log): [version, strengths_assigned,
-  // total_events, mass_lost, n_gen, by_gen...].
+  // Counters and the strength law the grains' strengths were drawn with (strengths live in Particles::strength,
+  // events are a log): [2, strengths_assigned, total_events, mass_lost, n_gen, by_gen..., sigma_lim0, d0, m, var,
+  // truncation]. restore() also reads version 1 (without the strength law).
   std::vector<double> save() const;
   void restore(const std::vector<double>& s);  // throws InputError on a malformed vector
+  // The strength law recorded in a saved vector (version 2; false for version 1): sigma_lim0, d0, m, var, truncation.
+  static bool saved_strength_law(const std::vector<double>& s, CrushParams& out);
 
  private:
   struct Candidate { uint64_t id; size_t index; double force, limit; };
@@ -118,6 +116,19 @@ class CrushModel : public StepHook {
   double mass_lost_ = 0;
   std::vector<uint64_t> by_gen_;
 };
+
+// The [crushing] section of job and campaign files: whether grains break, the model, the grading bookkeeping of
+// I_G, fragment mass scaling and, for a state read from a checkpoint, whether its strengths are drawn anew.
+struct CrushingSpec {
+  bool enabled = false;                // a [crushing] section enables crushing unless it says enabled = false
+  CrushParams params;
+  GradingParams grading;
+  bool fragment_mass_scaling = true;   // see apply_fragment_mass_scaling
+  bool redraw_strengths = false;       // from a checkpoint: every grain's strength drawn anew from `params`
+};
+// Fragment mass scaling (SolverParams::mass_floor_radius): with crushing and fragment_mass_scaling, fragments keep
+// the Rayleigh time of the smallest grain present now, unless a floor is already set. Returns whether it set one.
+bool apply_fragment_mass_scaling(Simulation& sim, const CrushingSpec& c);
 
 // Grains per generation (Table 2 of the paper: 1st generation = never broken, 2nd = fragments, ...).
 std::vector<uint64_t> particles_by_generation(const Particles& p);

@@ -19,9 +19,7 @@ Sorted collect(const Simulation& sim, const GradingParams& gp) {
   Sorted s;
   s.dm.reserve(sim.p.size());
   for (size_t k = 0; k < sim.p.size(); ++k) {
-    const double r = sim.p.r[k];
-    const double m = sim.materials[sim.p.mat[k]].density * 4.0 / 3.0 * kPi * r * r * r;
-    s.dm.emplace_back(2 * r, m);
+    s.dm.emplace_back(2 * sim.p.r[k], sim.true_mass(k));
   }
   std::sort(s.dm.begin(), s.dm.end());
   for (const auto& e : s.dm) s.retained += e.second;

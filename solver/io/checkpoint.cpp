@@ -7,6 +7,7 @@
 #include <fmt/format.h>
 
 #include "solver/io/io_util.hpp"
+#include "solver/version.hpp"
 
 namespace cp {
 
@@ -69,7 +70,7 @@ void write_all(hid_t f, const Simulation& sim, const std::map<std::string, std::
                const std::vector<std::pair<std::string, std::vector<double>>>& extra) {
   io::set_attr(f, "format", kFormat);
   io::set_attr(f, "format_version", kFormatVersion);
-  io::set_attr(f, "crushprobe_version", CRUSHPROBE_VERSION);
+  io::set_attr(f, "crushprobe_version", version_string());
   io::set_attr(f, "date", utc_now());
   const auto cmd = provenance.find("command");
   io::set_attr(f, "command", cmd == provenance.end() ? std::string() : cmd->second);

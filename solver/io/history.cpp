@@ -6,6 +6,7 @@
 #include <utility>
 
 #include "solver/io/io_util.hpp"
+#include "solver/version.hpp"
 
 namespace cp {
 
@@ -65,7 +66,7 @@ void HistoryWriter::set_attribute(const std::string& key, const std::string& val
 void HistoryWriter::write() const {
   // CSV: one '#' provenance line (pandas comment='#', numpy genfromtxt skip it), then "name [unit]" headers;
   // %.17g so that every double is read back exactly.
-  std::string csv = fmt::format("# crushprobe {} history; density_scale={:.17g}", CRUSHPROBE_VERSION, density_scale_);
+  std::string csv = fmt::format("# crushprobe {} history; density_scale={:.17g}", version_string(), density_scale_);
   for (const auto& [k, v] : attrs_) csv += "; " + one_line(k) + "=" + one_line(v);
   csv += "\n";
   for (size_t c = 0; c < std::size(kColumns); ++c)
@@ -92,7 +93,7 @@ void HistoryWriter::write() const {
              "cannot create " + tmp + ": " + io::errno_text(errno));
     created = true;
     io::set_attr(f, "format", "crushprobe-history");
-    io::set_attr(f, "crushprobe_version", CRUSHPROBE_VERSION);
+    io::set_attr(f, "crushprobe_version", version_string());
     io::set_attr(f, "density_scale", density_scale_);
     for (const auto& [k, v] : attrs_) io::set_attr(f, k, v);
     for (const Column& col : kColumns) {

@@ -14,6 +14,7 @@
 #include <unordered_map>
 
 #include "solver/io/io_util.hpp"
+#include "solver/version.hpp"
 
 namespace cp {
 
@@ -61,7 +62,7 @@ void write_lammps_data(const Simulation& sim, const std::string& path) {
   fmt::memory_buffer b;
   auto out = std::back_inserter(b);
   fmt::format_to(out, "LAMMPS data file (crushprobe {}, step {}, units si, atom_style sphere, density_scale {:.17g})\n\n",
-                 CRUSHPROBE_VERSION, sim.step_count, sim.prm.density_scale);
+                 version_string(), sim.step_count, sim.prm.density_scale);
   fmt::format_to(out, "{} atoms\n{} atom types\n\n", p.size(), sim.materials.size());
   for (int a = 0; a < 3; ++a)
     fmt::format_to(out, "{:.17g} {:.17g} {}lo {}hi\n", sim.wall_pos[2 * a], sim.wall_pos[2 * a + 1], "xyz"[a], "xyz"[a]);
@@ -344,7 +345,7 @@ void write_vtk(const Simulation& sim, const std::string& path) {
   auto out = std::back_inserter(b);
   // Legacy format 3.0: read by every ParaView/VTK version; one vertex cell per point so that the points render.
   fmt::format_to(out, "# vtk DataFile Version 3.0\ncrushprobe {} step {} time {:.17g} density_scale {:.17g}\nASCII\n",
-                 CRUSHPROBE_VERSION, sim.step_count, sim.time, sim.prm.density_scale);
+                 version_string(), sim.step_count, sim.time, sim.prm.density_scale);
   fmt::format_to(out, "DATASET POLYDATA\nPOINTS {} double\n", n);
   for (size_t k = 0; k < n; ++k) fmt::format_to(out, "{:.17g} {:.17g} {:.17g}\n", p.x[k][0], p.x[k][1], p.x[k][2]);
   fmt::format_to(out, "VERTICES {} {}\n", n, 2 * n);

@@ -1,0 +1,211 @@
+#include "app/campaign_file.hpp"
+
+#include <fmt/core.h>
+
+#include <filesystem>
+#include <set>
+
+#include "app/handover.hpp"
+#include "app/sections.hpp"
+
+namespace cp {
+
+using namespace schema;
+namespace fs = std::filesystem;
+
+namespace {
+
+bool safe_name(const std::string& s) {
+  if (s.empty()) return false;
+  for (char ch : s)
+    if (!(std::isalnum((unsigned char)ch) || ch == '-' || ch == '_' || ch == '.')) return false;
+  return true;
+}
+
+template <class T> Section<CampaignFile> in_plan(const Section<T>& s, T Campaign::*m) {
+  return lift<CampaignFile, T>(s, [m](CampaignFile& f) -> T& { return f.plan.*m; });
+}
+template <class M> Bind<CampaignFile> plan_field(M Campaign::*m) {
+  return [m](CampaignFile& f) -> Ref { return &(f.plan.*m); };
+}
+
+Section<CampaignFile> campaign_section() {
+  Section<CampaignFile> s{"campaign", "name, outputs and threads of the campaign"};
+  s.rows = {
+      {"name", "", any(), "letters, digits, '-', '_' and '.'", plan_field(&Campaign::name)},
+      {"output", "", any(), "folder of the results, relative to this file", plan_field(&Campaign::output), {}, {}, false, false,
+       "\"<name>_out\""},
+      {"threads", "", ge(1), "probes at once per process (each probe single-threaded)", plan_field(&Campaign::threads)},
+  };
+  s.check = [](CampaignFile& f, Document& d, const std::string& path) {
+    if (!safe_name(f.plan.name)) d.fail(path + ".name", "letters, digits, '-', '_' and '.' only");
+  };
+  return s;
+}
+
+Section<CampaignState> prepare_section() {
+  Section<CampaignState> s{"prepare", "made when the checkpoint is missing: generated, confined, then a radial path"};
+  auto q = [](auto m) { return [m](CampaignState& c) -> Ref { return &(c.preparation.*m); }; };
+  auto r = [](auto m) { return [m](CampaignState& c) -> Ref { return &(c.preparation.path.*m); }; };
+  s.rows = {
+      {"grains", "", ge(2), "grains of the generated specimen (4389 / 10397 / 35083: small / mid / large)", q(&StatePreparation::grains)},
+      {"seed", "", ge(0), "seed of its random streams", q(&StatePreparation::seed)},
+      {"eta", "-", between(0, 3, false, true), "radial path at eta = q/p (paper §5)", r(&RadialPathSpec::eta), {}, {}, false, true},
+      {"p_stop", "Pa", gt(0), "the path stops at this mean stress ...", r(&RadialPathSpec::p_stop), {}, between(1.0, 1e10), false, true,
+       "unset"},
+      {"ig_stop", "-", gt(0), "... or at this grading index I_G (Table 4)", r(&RadialPathSpec::ig_stop), {}, {}, false, true, "unset"},
+      {"dp_fraction", "-", between(0, 1, true, false), "increments of p, as a fraction of p", r(&RadialPathSpec::dp_fraction), {}, {},
+       false, true},
+  };
+  s.check = [](CampaignState& c, Document& d, const std::string& path) {
+    c.prepare = true;
+    for (const char* k : {".eta", ".p_stop", ".ig_stop", ".dp_fraction"}) c.preparation.radial |= d.has(path + k);
+    if (c.preparation.radial && !(c.preparation.path.p_stop > 0) && !(c.preparation.path.ig_stop > 0))
+      d.fail(path + ".eta", "a radial path needs p_stop or ig_stop");
+  };
+  return s;
+}
+
+Section<CampaignState> state_section() {
+  Section<CampaignState> s{"state", "an initial state"};
+  s.rows = {
+      {"name", "", any(), "letters, digits, '-', '_' and '.'", field(&CampaignState::name)},
+      {"checkpoint", "", any(), "its checkpoint (e.g. point_A.h5 of an oedometer job), relative to this file",
+       field(&CampaignState::checkpoint)},
+  };
+  s.children = {prepare_section()};
+  s.check = [](CampaignState& c, Document& d, const std::string& path) {
+    if (!safe_name(c.name)) d.fail(path + ".name", "required; letters, digits, '-', '_' and '.' only");
+    if (c.checkpoint.empty()) d.fail(path + ".checkpoint", "required");
+  };
+  return s;
+}
+
+Section<CampaignFile> probe_section() {
+  Section<CampaignFile> s = in_plan(sections::probe(), &Campaign::probe);
+  s.doc = "the probes: directions, models and one probe (paper §3)";
+  s.rows.insert(s.rows.begin(),
+                {{"directions", "", ge(1), "directions over 360 deg", plan_field(&Campaign::directions)},
+                 {"first_deg", "deg", any(), "the first direction", plan_field(&Campaign::first_deg)},
+                 {"models", "", any(), "the tasks of each direction", field(&CampaignFile::models),
+                  {"reference", "noncrushable", "elastic", "load_unload_reference", "load_unload_noncrushable", "pure_crushing"}}});
+  return s;
+}
+
+Section<CampaignFile> study_section() {
+  Section<CampaignFile> s{"study", "studies: the product of the listed values (one axis each)"};
+  s.rows = {
+      {"damping", "-", between(0, 1, false, true), "local damping of the probes (default: the state's)", field(&CampaignFile::damping),
+       {}, {}, false, true},
+      {"split", "", any(), "split patterns (default: [crushing] split)", field(&CampaignFile::split), split_names(), {}, false, true},
+  };
+  return s;
+}
+
+std::string number_tag(double v) { return fmt::format("{}", v); }
+
+void check_campaign(CampaignFile& f, Document& d) {
+  Campaign& c = f.plan;
+  c.source = d.name();
+  for (const char* sec : {"campaign", "state", "probe"})
+    if (!d.has(sec)) d.fail(sec, std::string("missing section") + (std::string(sec) == "state" ? ": expected [[state]] tables" : ""));
+  const fs::path base = fs::absolute(fs::path(c.source)).parent_path();
+  auto resolve = [&](const std::string& p) { return fs::path(p).is_absolute() ? p : (base / p).lexically_normal().string(); };
+  c.output = resolve(c.output.empty() ? c.name + "_out" : c.output);
+  std::set<std::string> names;
+  for (size_t i = 0; i < c.states.size(); ++i) {
+    CampaignState& s = c.states[i];
+    if (!names.insert(s.name).second) d.fail("state[" + std::to_string(i) + "].name", "'" + s.name + "' appears twice");
+    s.checkpoint = resolve(s.checkpoint);
+  }
+  c.models.clear();
+  for (const std::string& m : f.models)
+    for (TaskModel t : {TaskModel::Reference, TaskModel::NonCrushable, TaskModel::Elastic, TaskModel::LoadUnloadReference,
+                        TaskModel::LoadUnloadNonCrushable, TaskModel::PureCrushing})
+      if (m == to_string(t)) c.models.push_back(t);
+  if (c.models.empty()) d.fail("probe.models", "must not be empty");
+  for (TaskModel m : c.models)
+    if (m == TaskModel::PureCrushing && !c.crushing.enabled) d.fail("probe.models", "pure_crushing needs a [crushing] section");
+  if (d.has("study.split") && !c.crushing.enabled) d.fail("study.split", "needs a [crushing] section");
+  if (d.has("study.damping") && d.has("solver.damping"))
+    d.fail("study.damping", "contradicts solver.damping (line " + std::to_string(d.line("solver.damping")) + "): give one of them");
+  // Studies: the Cartesian product of the listed values.
+  const std::vector<double> dampings = f.damping.empty() ? std::vector<double>{-1} : f.damping;
+  const std::vector<std::string> splits = f.split.empty() ? std::vector<std::string>{""} : f.split;
+  c.studies.clear();
+  for (double dv : dampings)
+    for (const std::string& s : splits) {
+      CampaignStudy u;
+      u.damping = dv;
+      u.split = s;
+      std::string n;
+      if (dv >= 0) n += "damping" + number_tag(dv);
+      if (!s.empty()) n += (n.empty() ? "" : "_") + std::string("split") + s;
+      u.name = n.empty() ? "base" : n;
+      c.studies.push_back(u);
+    }
+  // The state handover of the file's settings to the states read from checkpoints.
+  FileSettings fs_;
+  fs_.source = c.source;
+  fs_.set = d.keys_set();
+  fs_.solver = c.solver;
+  fs_.material = c.material;
+  fs_.walls = c.walls;
+  fs_.crushing = c.crushing;
+  fs_.threads = 1;
+  c.settings = fs_.summary();
+  std::map<std::string, std::string> key_of;
+  for (size_t i = 0; i < c.states.size(); ++i) key_of[c.states[i].checkpoint] = "state[" + std::to_string(i) + "].checkpoint";
+  c.open_state = [fs_, key_of](const std::string& path) {
+    FileSettings f = fs_;
+    const auto it = key_of.find(path);
+    f.checkpoint_key = it == key_of.end() ? "state" : it->second;
+    HandedOver h = open_checkpoint(path, f);
+    for (const std::string& a : h.applied) fmt::print(stderr, "[campaign] {}: {}\n", path, a);
+    return std::move(h.sim);
+  };
+}
+
+}  // namespace
+
+const FileKind<CampaignFile>& campaign_file_kind() {
+  static const FileKind<CampaignFile> k = [] {
+    FileKind<CampaignFile> f{"campaign", "crushprobe campaign FILE"};
+    f.sections = {campaign_section(),
+                  array_of<CampaignFile, CampaignState>("state", "an initial state", state_section(),
+                                                        [](CampaignFile& c) -> std::vector<CampaignState>& { return c.plan.states; },
+                                                        false),
+                  probe_section(),
+                  in_plan(sections::crushing(), &Campaign::crushing),
+                  study_section(),
+                  in_plan(sections::material(), &Campaign::material),
+                  in_plan(sections::walls(), &Campaign::walls),
+                  in_plan(sections::solver(), &Campaign::solver),
+                  in_plan(sections::contact(), &Campaign::solver),
+                  in_plan(sections::confinement(), &Campaign::confinement)};
+    f.sections[3].shown = [](const CampaignFile& c) { return c.plan.crushing.enabled; };
+    // Optional in a campaign: prepared states use their defaults; set over a checkpoint they apply to it.
+    for (size_t k = 5; k < f.sections.size(); ++k) f.sections[k].shown = [](const CampaignFile&) { return false; };
+    f.check = check_campaign;
+    f.moved = {{"state[].prepare.friction", "the grains' friction is [material] mu"},
+               {"state[].prepare.hold_steps", "prepared states are confined by [confinement]"},
+               {"state[].prepare.pressure", "the pressure of prepared states is [confinement] pressure"}};
+    return f;
+  }();
+  return k;
+}
+
+namespace {
+Campaign read_campaign(Document d) {
+  CampaignFile f;
+  read_file(campaign_file_kind(), f, d);
+  for (const std::string& w : d.warnings()) fmt::print(stderr, "crushprobe: warning: {}\n", w);
+  return f.plan;
+}
+}  // namespace
+
+Campaign parse_campaign(const std::string& text, const std::string& source) { return read_campaign(Document::parse(text, source)); }
+
+Campaign load_campaign(const std::string& path) { return read_campaign(Document::load(path, "campaign file")); }
+
+}  // namespace cp

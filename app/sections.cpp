@@ -1,0 +1,216 @@
+#include "app/sections.hpp"
+
+#include "solver/contact/registry.hpp"
+
+namespace cp::sections {
+
+using namespace schema;
+
+namespace {
+std::vector<std::string> law_keys() {
+  std::vector<std::string> v;
+  for (const ContactLawRow& r : contact_laws()) v.emplace_back(r.key);
+  return v;
+}
+// Plausible ranges: values outside are accepted with a warning (e.g. G = 3.0 where GPa was meant).
+const Range kModulus = between(1e6, 1e12);    // grain and wall shear moduli [Pa]
+const Range kPressure = between(1.0, 1e10);   // confinement and path stresses [Pa]
+const Range kStrength = between(1e6, 1e11);   // grain strengths [Pa]
+const Range kLength = between(1e-7, 1.0);     // grain-scale lengths [m]
+}  // namespace
+
+Section<SpecimenSpec> specimen() {
+  Section<SpecimenSpec> s{"specimen", "a generated specimen (paper §4.1)"};
+  s.rows = {
+      {"preset", "", any(), "tiny (300 grains, tests) | small 4389 | mid 10397 | large 35083 (paper Table 2) | custom",
+       field(&SpecimenSpec::preset), {"tiny", "small", "mid", "large", "custom"}},
+      {"grains", "", ge(1), "number of grains (with preset = \"custom\" only)", field(&SpecimenSpec::n_grains), {}, {}, false, true,
+       "the preset's"},
+      {"seed", "", ge(0), "seed of every random stream (placement, sizes, strengths, split orientations)", field(&SpecimenSpec::seed)},
+      {"initial_solid_fraction", "-", between(0, 0.5, true, true), "solid fraction of the loose random placement box",
+       field(&SpecimenSpec::initial_solid_fraction)},
+      {"grading", "m, -", any(), "grain size distribution: [diameter, mass fraction passing] rows, passing from 0 to 1",
+       field(&SpecimenSpec::grading)},
+  };
+  s.check = [](SpecimenSpec& sp, Document& d, const std::string& path) {
+    if (sp.preset == "custom") {
+      if (!d.has(path + ".grains")) d.fail(path + ".preset", "preset = \"custom\" needs " + path + ".grains");
+      return;
+    }
+    if (d.has(path + ".grains"))
+      d.fail(path + ".grains", "only with " + path + ".preset = \"custom\" (the preset '" + sp.preset + "' has " +
+                                   std::to_string(preset_grains(sp.preset)) + " grains)");
+    sp.n_grains = preset_grains(sp.preset);
+  };
+  return s;
+}
+
+Section<Material> material() {
+  Section<Material> s{"material", "the grains (paper §4.1; Table 1 unknown: calibrated, verification/calibration/)"};
+  s.rows = {
+      {"G", "Pa", gt(0), "shear modulus of the grains", field(&Material::G), {}, kModulus},
+      {"nu", "-", between(-1, 0.5, true, true), "Poisson ratio", field(&Material::nu)},
+      {"mu", "-", ge(0), "contact friction coefficient (calibrated with sigma_lim0 and var to Table 2)", field(&Material::mu), {},
+       between(0, 10)},
+      {"density", "kg/m3", gt(0), "grain density", field(&Material::density), {}, between(100, 30000)},
+  };
+  return s;
+}
+
+Section<WallMaterial> walls() {
+  Section<WallMaterial> s{"walls", "the six rigid walls: rigid (G = 0) and smooth by default, paper §4.1"};
+  s.rows = {
+      {"G", "Pa", ge(0), "shear modulus of the walls (0: rigid)", field(&WallMaterial::G)},
+      {"nu", "-", between(-1, 0.5, true, true), "Poisson ratio of the walls", field(&WallMaterial::nu)},
+      {"mu", "-", ge(0), "wall friction (the smaller of grain and wall friction acts)", field(&WallMaterial::mu)},
+  };
+  s.check = [](WallMaterial& w, Document& d, const std::string& path) {
+    if (w.G > 0 && !kModulus.contains(w.G))
+      d.warn(path + ".G", format_number(w.G) + " Pa is outside the plausible range " + kModulus.text() + " Pa (a unit slip?)");
+  };
+  return s;
+}
+
+Section<SolverParams> solver() {
+  Section<SolverParams> s{"solver", "time integration, damping, servo"};
+  s.rows = {
+      {"damping", "-", between(0, 1, false, true), "Cundall local damping coefficient (paper §4.5)", field(&SolverParams::damping)},
+      {"dt_safety", "-", between(0, 1, true, false), "time step as a fraction of the smallest grain's Rayleigh time",
+       field(&SolverParams::dt_safety)},
+      {"density_scale", "-", gt(0), "mass scaling factor (quasi-static speed-up; written into every output)",
+       field(&SolverParams::density_scale)},
+      {"skin", "m", ge(0), "Verlet skin of the neighbour lists (0: 0.2 x the smallest radius)", field(&SolverParams::skin)},
+      {"servo_alpha", "-", gt(0), "servo relaxation factor (PFC)", field(&SolverParams::servo_alpha)},
+      {"servo_max_rate", "1/s", gt(0), "cap of the servo wall speed, as a strain rate", field(&SolverParams::servo_max_rate)},
+      {"sort_interval", "builds", ge(0), "spatial sort every N neighbour builds (speed only; 0 = off)",
+       field(&SolverParams::sort_interval)},
+  };
+  return s;
+}
+
+Section<SolverParams> contact() {
+  Section<SolverParams> s{"contact", "the contact law: a row of solver/contact/registry.cpp"};
+  s.rows = {
+      {"law", "", any(), "hertz_mindlin: paper eqs 3-4 (PFC); lammps_mindlin[_force]: LAMMPS GRANULAR conventions",
+       field(&SolverParams::contact_law), law_keys()},
+  };
+  return s;
+}
+
+Section<ConfinementSpec> confinement() {
+  Section<ConfinementSpec> s{"confinement", "isotropic confinement of a generated specimen"};
+  s.rows = {
+      {"pressure", "Pa", gt(0), "isotropic confinement", field(&ConfinementSpec::pressure), {}, kPressure},
+      {"friction", "-", ge(0), "grain friction while compacting (0: a dense specimen)", field(&ConfinementSpec::friction)},
+      {"max_steps", "steps", ge(1), "limit of each stage", field(&ConfinementSpec::max_steps)},
+      {"max_rate", "1/s", gt(0), "servo speed cap while compacting", field(&ConfinementSpec::max_rate)},
+      {"compaction_ufr", "-", gt(0), "the compaction ends at this unbalanced-force ratio", field(&ConfinementSpec::compaction_ufr)},
+      {"hold_ufr", "-", gt(0), "the hold at the material friction ends at this unbalanced-force ratio",
+       field(&ConfinementSpec::hold_ufr)},
+      {"approach", "-", between(0, 1, true, false), "compaction aims at this fraction of the pressure; the hold ramps the rest",
+       field(&ConfinementSpec::approach)},
+      {"ramp_steps", "steps", ge(0), "the hold's servo ramp to the pressure", field(&ConfinementSpec::ramp_steps)},
+      {"stress_tol", "-", gt(0), "|s - pressure| / pressure on each axis at the end of the hold", field(&ConfinementSpec::stress_tol)},
+  };
+  return s;
+}
+
+Section<CrushingSpec> crushing() {
+  Section<CrushingSpec> s{"crushing", "grain crushing, paper §2.1-2.3 (the section enables it)"};
+  auto prm = [](auto m) { return [m](CrushingSpec& c) -> Ref { return &(c.params.*m); }; };
+  auto grd = [](auto m) { return [m](CrushingSpec& c) -> Ref { return &(c.grading.*m); }; };
+  std::vector<std::string> splits = split_names();
+  s.rows = {
+      {"enabled", "", any(), "grains break (false: the section is read but off)", field(&CrushingSpec::enabled), {}, {}, false, false,
+       "true"},
+      {"sigma_lim0", "Pa", gt(0), "mean strength at d0 (eq 2)", prm(&CrushParams::sigma_lim0), {}, kStrength},
+      {"d0", "m", gt(0), "reference diameter of eq 2", prm(&CrushParams::d0), {}, kLength},
+      {"m", "-", gt(0), "size-effect modulus of eq 2", prm(&CrushParams::m)},
+      {"var", "-", ge(0), "coefficient of variation of the strength draws", prm(&CrushParams::var)},
+      {"truncation", "-", ge(0), "strength draws within +-truncation standard deviations (0: only positive draws)",
+       prm(&CrushParams::truncation)},
+      {"min_diameter", "m", ge(0), "comminution limit: finer grains never break", prm(&CrushParams::min_diameter)},
+      {"split", "", any(), "split pattern (solver/crushing/splits.cpp)", prm(&CrushParams::split), splits},
+      {"orientation", "", any(), "orientation of the split pattern", prm(&CrushParams::orientation), {"global", "random"}},
+      {"check_interval", "steps", ge(1), "steps between criterion checks", prm(&CrushParams::check_interval)},
+      {"walls_crush", "", any(), "grain-wall contacts can break grains", prm(&CrushParams::walls_crush)},
+      {"fragment_mass_scaling", "", any(), "fragments keep the time step of the smallest original grain",
+       field(&CrushingSpec::fragment_mass_scaling)},
+      {"fractal_D", "-", between(0, 3, true, true), "fractal dimension of the limiting grading (I_G, paper eq 11)",
+       grd(&GradingParams::fractal_D)},
+      {"grading_d_max", "m", any(), "top size of the I_G areas and of the limiting grading (<= 0: the largest grain)",
+       grd(&GradingParams::d_max)},
+      {"grading_d_min", "m", ge(0), "lower bound of the I_G areas", grd(&GradingParams::d_min)},
+      {"redraw_strengths", "", any(), "from a checkpoint: draw every grain's strength anew (else the state's are kept)",
+       field(&CrushingSpec::redraw_strengths)},
+  };
+  s.check = [](CrushingSpec& c, Document& d, const std::string& path) {
+    if (!d.has(path + ".enabled")) c.enabled = true;  // the section is present
+    if (c.params.truncation > 0 && c.params.truncation < 0.5)
+      d.fail(path + ".truncation", "must be 0 (off) or >= 0.5 standard deviations (got " + format_number(c.params.truncation) + ")");
+  };
+  return s;
+}
+
+Section<OedometerSpec> oedometer() {
+  Section<OedometerSpec> s{"oedometer", "paper Fig. 5b: lateral walls fixed, sigma_z loaded to each point"};
+  s.rows = {
+      {"points", "Pa", gt(0), "sigma_z of the points A, B, ... (paper: 31.5e6, 50e6, 31.5e6 = A, B, C)",
+       field(&OedometerSpec::points)},
+      {"rate", "1/s", gt(0), "axial strain rate of the legs", field(&OedometerSpec::rate)},
+      {"hold_ufr", "-", gt(0), "each point is held to this unbalanced-force ratio ...", field(&OedometerSpec::hold_ufr)},
+      {"hold_stress_tol", "-", gt(0), "... with sigma_z within this fraction of the point", field(&OedometerSpec::hold_stress_tol)},
+      {"quiet_steps", "steps", ge(0), "... and, with crushing, until no grain has broken for this many steps",
+       field(&OedometerSpec::quiet_steps)},
+      {"avalanche_factor", "-", gt(1), "a crushing runaway (N above this x the initial count) stops the path",
+       field(&OedometerSpec::avalanche_factor)},
+      {"max_steps", "steps", ge(1), "limit of each leg and hold", field(&OedometerSpec::max_steps)},
+      {"probe_at", "", any(), "an envelope job: the point probed (A, B, ...)", field(&OedometerSpec::probe_at)},
+  };
+  s.check = [](OedometerSpec& o, Document& d, const std::string& path) {
+    o.names = OedometerSpec::point_names(o.points.size());
+    if (std::find(o.names.begin(), o.names.end(), o.probe_at) == o.names.end())
+      d.fail(path + ".probe_at", "must name one of the points A.." + o.names.back() + " (got '" + o.probe_at + "')");
+    for (double p : o.points)
+      if (!kPressure.contains(p)) d.warn(path + ".points", format_number(p) + " Pa is outside the plausible range " + kPressure.text() + " Pa");
+  };
+  return s;
+}
+
+Section<EnvelopeSpec> envelope() {
+  Section<EnvelopeSpec> s{"envelope", "a response envelope (paper §3.1): regular directions + extra ones"};
+  s.rows = {
+      {"directions", "", ge(1), "regular directions over 360 deg", field(&EnvelopeSpec::directions)},
+      {"first_deg", "deg", any(), "the first regular direction", field(&EnvelopeSpec::first_deg)},
+      {"extra_deg", "deg", any(), "further directions (125.26 = DC: dsz = -2 dsx, where plastic strains peak)",
+       field(&EnvelopeSpec::extra_deg), {}, {}, true},
+  };
+  return s;
+}
+
+Section<ProbeSpec> probe() {
+  Section<ProbeSpec> s{"probe", "one stress probe (paper §3.1, eqs 8-10)"};
+  s.rows = {
+      {"magnitude", "-", gt(0), "|ds|, as a fraction of magnitude_of (or in Pa for \"absolute\")", field(&ProbeSpec::magnitude)},
+      {"magnitude_of", "", any(), "sigma1: of sigma_1 (Table 4); p: of the mean stress (§3.1); absolute: in Pa",
+       field(&ProbeSpec::magnitude_of), {"absolute", "p", "sigma1"}},
+      {"convention", "", any(), "rendulic: alpha = atan(dsz/dsr), dsr = sqrt(2) dsx (eq 9); xz: Figs 18-21 captions",
+       field(&ProbeSpec::convention), {"rendulic", "xz"}},
+      {"ramp_steps", "steps", ge(1), "servo ramp of the stresses", field(&ProbeSpec::ramp_steps)},
+      {"max_hold_steps", "steps", ge(1), "limit of the hold to equilibrium", field(&ProbeSpec::max_hold_steps)},
+      {"stress_tol", "-", gt(0), "equilibrium: stress error relative to |ds|", field(&ProbeSpec::stress_tol)},
+      {"ufr_tol", "-", gt(0), "equilibrium: unbalanced-force ratio", field(&ProbeSpec::ufr_tol)},
+      {"strain_rate_tol", "-", gt(0), "equilibrium: strain change per check relative to the probe's strain",
+       field(&ProbeSpec::strain_rate_tol)},
+      {"check_interval", "steps", ge(1), "steps between equilibrium checks", field(&ProbeSpec::check_interval)},
+  };
+  return s;
+}
+
+bool applies_over_state(const std::string& key) {
+  for (const char* s : {"solver.", "contact.", "material.", "walls."})
+    if (key.rfind(s, 0) == 0) return true;
+  return false;
+}
+
+}  // namespace cp::sections

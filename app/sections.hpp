@@ -1,0 +1,27 @@
+// The sections shared by job and campaign files, one per plain spec of solver/ and probes/: their keys, units,
+// ranges and docs (app/schema.hpp). A file kind lifts them into its own struct (job_file.cpp, campaign_file.cpp).
+#pragma once
+#include "app/schema.hpp"
+#include "probes/envelope.hpp"
+#include "probes/paths.hpp"
+#include "solver/crushing/crushing.hpp"
+#include "solver/specimen.hpp"
+
+namespace cp::sections {
+
+schema::Section<SpecimenSpec> specimen();
+schema::Section<Material> material();
+schema::Section<WallMaterial> walls();
+schema::Section<SolverParams> solver();
+schema::Section<SolverParams> contact();
+schema::Section<ConfinementSpec> confinement();
+schema::Section<CrushingSpec> crushing();
+schema::Section<OedometerSpec> oedometer();
+schema::Section<EnvelopeSpec> envelope();
+schema::Section<ProbeSpec> probe();
+
+// The keys of these sections that a file may set over a state read from a checkpoint (state handover,
+// app/handover.hpp): solver, contact, material and walls.
+bool applies_over_state(const std::string& key);
+
+}  // namespace cp::sections

@@ -1,0 +1,39 @@
+#include "probes/decomposition.hpp"
+
+namespace cp {
+
+ProbeColumns ProbeColumns::of(const ProbeResult& r) {
+  return {r.dstrain, (double)r.crush_events, r.mass_lost_fraction, (double)r.equilibrated, (double)r.overshoot, (double)r.steps};
+}
+
+void add_model_columns(ResultsTable& t, const std::string& tag, const std::vector<ProbeColumns>& rows) {
+  auto col = [&](const std::string& name, auto fn) {
+    std::vector<double> v;
+    for (const ProbeColumns& p : rows) v.push_back(fn(p));
+    t.add(name, v);
+  };
+  col("de_x_" + tag, [](const ProbeColumns& p) { return p.de[0]; });
+  col("de_y_" + tag, [](const ProbeColumns& p) { return p.de[1]; });
+  col("de_z_" + tag, [](const ProbeColumns& p) { return p.de[2]; });
+  col("de_r_" + tag, [](const ProbeColumns& p) { return Rendulic::of(p.de).r; });
+  col("alpha_de_" + tag + "_deg", [](const ProbeColumns& p) { return Rendulic::of(p.de).angle_deg(); });
+  col("events_" + tag, [](const ProbeColumns& p) { return p.events; });
+  col("mass_lost_" + tag, [](const ProbeColumns& p) { return p.mass_lost; });
+  col("equilibrated_" + tag, [](const ProbeColumns& p) { return p.equilibrated; });
+  col("overshoot_" + tag, [](const ProbeColumns& p) { return p.overshoot; });
+  col("steps_" + tag, [](const ProbeColumns& p) { return p.steps; });
+}
+
+void add_difference_columns(ResultsTable& t, const std::string& name, const std::vector<std::array<double, 3>>& a,
+                            const std::vector<std::array<double, 3>>& b) {
+  std::vector<double> r, z;
+  for (size_t k = 0; k < a.size(); ++k) {
+    const Rendulic d = Rendulic::of({a[k][0] - b[k][0], a[k][1] - b[k][1], a[k][2] - b[k][2]});
+    r.push_back(d.r);
+    z.push_back(d.z);
+  }
+  t.add("de_r_" + name, r);
+  t.add("de_z_" + name, z);
+}
+
+}  // namespace cp

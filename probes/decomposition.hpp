@@ -1,0 +1,28 @@
+// The columns of the decomposition tables (paper eqs 12-16), written once for envelopes (probes/envelope.cpp) and
+// campaigns (probes/campaign.cpp): per direction, the strain of each model, and the Rendulic components of the
+// differences between models (plastic uncrushable pu = ep - e, plastic crushing pc = ref - ep, eq 16).
+#pragma once
+#include <array>
+#include <string>
+#include <vector>
+
+#include "probes/probe.hpp"
+#include "probes/results_table.hpp"
+
+namespace cp {
+
+// What the tables show of one probe.
+struct ProbeColumns {
+  std::array<double, 3> de{};
+  double events = 0, mass_lost = 0, equilibrated = 0, overshoot = 0, steps = 0;
+  static ProbeColumns of(const ProbeResult& r);
+};
+
+// de_x_<tag>, de_y_<tag>, de_z_<tag>, de_r_<tag>, alpha_de_<tag>_deg, events_<tag>, mass_lost_<tag>,
+// equilibrated_<tag>, overshoot_<tag>, steps_<tag>: one row per direction.
+void add_model_columns(ResultsTable& t, const std::string& tag, const std::vector<ProbeColumns>& rows);
+// de_r_<name>, de_z_<name>: the Rendulic components of a - b, one row per direction.
+void add_difference_columns(ResultsTable& t, const std::string& name, const std::vector<std::array<double, 3>>& a,
+                            const std::vector<std::array<double, 3>>& b);
+
+}  // namespace cp
