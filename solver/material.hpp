@@ -19,6 +19,15 @@ struct WallMaterial {
   double nu = 0.3;
   double mu = 0.0;
   bool rigid() const { return G <= 0; }
+  double E() const { return 2.0 * G * (1.0 + nu); }
 };
+
+// 1/E' of a grain against a wall: the two-body Hertz sum (paper eq 7); a rigid wall adds nothing. The contact
+// law (Simulation::wall_params) and the crushing criterion (CrushCriterion::e_prime_wall) both use it.
+inline double inverse_e_prime_wall(const Material& a, const WallMaterial& w) {
+  double inv = (1 - a.nu * a.nu) / a.E();
+  if (!w.rigid()) inv += (1 - w.nu * w.nu) / w.E();
+  return inv;
+}
 
 }  // namespace cp

@@ -217,8 +217,13 @@ class Simulation {
   void import_pair_histories(const std::vector<PairHistory>& h);   // before init() or rebuild
   std::array<std::vector<Vec3>, 6> wall_shear;                      // per wall, per particle index
 
-  // Particle topology changed (crushing): neighbour lists are rebuilt on the next force evaluation and
-  // histories transferred by id.
+  // The particle set changes (crushing; solver/topology.cpp): the grains with the ids `dead_ids` are removed
+  // (survivors keep their order) and `fragments` appended (id, x, v, w, r, mat, strength, gen; no history).
+  // Survivors keep their pair histories by id; masses, lists and, when the smallest grain shrank, the time step
+  // follow. Hooks change the particle set only through this.
+  void replace_particles(const std::vector<uint64_t>& dead_ids, const Particles& fragments);
+  // Particles changed in place (a state read from a file): neighbour lists are rebuilt on the next force
+  // evaluation and histories transferred by id.
   void mark_topology_changed() { topology_changed_ = true; need_rebuild_ = true; }
 
   // Neighbour-list statistics (benchmarks).

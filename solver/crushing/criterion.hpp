@@ -24,11 +24,7 @@ struct CrushCriterion {
     return 1.0 / ((1 - a.nu * a.nu) / a.E() + (1 - b.nu * b.nu) / b.E());
   }
   // eq 7 against a wall: a rigid wall (infinite E) leaves E' = E/(1 - nu^2); r' = r_ball (flat wall, eq 6).
-  static double e_prime_wall(const Material& a, const WallMaterial& w) {
-    double inv = (1 - a.nu * a.nu) / a.E();
-    if (!w.rigid()) inv += (1 - w.nu * w.nu) / (2 * w.G * (1 + w.nu));
-    return 1.0 / inv;
-  }
+  static double e_prime_wall(const Material& a, const WallMaterial& w) { return 1.0 / inverse_e_prime_wall(a, w); }
   // Closed form of eqs 1 + 5: the force at which a grain of strength sigma_lim fails at this contact.
   static double limit_force(double sigma_lim, double rprime, double eprime) {
     const double c = 3.0 * rprime / (4.0 * eprime);

@@ -125,18 +125,13 @@ size_t CrushModel::break_grains(Simulation& sim, const std::vector<uint64_t>& id
 
 void CrushModel::apply(Simulation& sim, std::vector<Candidate> cand) {
   std::sort(cand.begin(), cand.end(), [](const Candidate& a, const Candidate& b) { return a.id < b.id; });
-  Particles& p = sim.p;
-  const size_t n0 = p.size();
-  double rmin_old = std::numeric_limits<double>::infinity();
-  for (size_t k = 0; k < n0; ++k) rmin_old = std::min(rmin_old, p.r[k]);
-  // Pair histories are keyed by id: take them before indices change (the solver reads them by index).
-  std::vector<Simulation::PairHistory> hist = sim.export_pair_histories();
+  const Particles& p = sim.p;
   const double keep = pattern_->retained_volume();
-  std::vector<char> dead(n0, 0);
   Particles add;
+  std::vector<uint64_t> gone;
   for (const Candidate& c : cand) {
     const size_t k = c.index;
-    dead[k] = 1;
+    gone.push_back(c.id);
     CrushEvent e;
     e.step = sim.step_count;
     e.time = sim.time;
@@ -164,32 +159,7 @@ void CrushModel::apply(Simulation& sim, std::vector<Candidate> cand) {
     mass_lost_ += e.mass_lost;
     events_.push_back(e);
   }
-  p.compact(dead);
-  const size_t base = p.size();
-  p.resize(base + add.size());
-  for (size_t q = 0; q < add.size(); ++q) {
-    const size_t k = base + q;
-    p.id[k] = add.id[q]; p.x[k] = add.x[q]; p.v[k] = add.v[q]; p.w[k] = add.w[q]; p.r[k] = add.r[q];
-    p.mat[k] = add.mat[q]; p.strength[k] = add.strength[q]; p.gen[k] = add.gen[q];
-  }
-  std::vector<uint64_t> gone;
-  for (const Candidate& c : cand) gone.push_back(c.id);
-  std::erase_if(hist, [&](const Simulation::PairHistory& h) {
-    return std::binary_search(gone.begin(), gone.end(), h.id_lo) || std::binary_search(gone.begin(), gone.end(), h.id_hi);
-  });
-  sim.import_pair_histories(hist);  // also drops the stale pair lists, rebuilt on the next force evaluation
-  // Per-particle solver arrays (masses) must match the new count before anything reads them (measure()):
-  // init() recomputes them; the skin is held fixed so that the neighbour lists are not resized by it.
-  if (p.size() > n0) {
-    const double skin_prm = sim.prm.skin;
-    sim.prm.skin = sim.skin();
-    sim.init();
-    sim.prm.skin = skin_prm;
-  }
-  sim.mark_topology_changed();
-  double rmin = std::numeric_limits<double>::infinity();
-  for (size_t k = 0; k < p.size(); ++k) rmin = std::min(rmin, p.r[k]);
-  if (rmin < rmin_old) sim.update_time_step();
+  sim.replace_particles(gone, add);
 }
 
 std::vector<double> CrushModel::save() const {

@@ -1,0 +1,231 @@
+// The force evaluation and the integration (ARCHITECTURE.md, the step, 2-4): pairs, walls, gather and the
+// damped leapfrog in one parallel region; advance() and the LAMMPS-style starts on their own.
+#include "solver/simulation.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numeric>
+
+#include "solver/parallel.hpp"
+
+namespace cp {
+
+static inline double sgn(double v) { return (v > 0) - (v < 0); }
+
+void Simulation::forces_and_integrate(bool integrate, bool update_history) {
+  if (need_rebuild_ || pstart_.size() != p.size() + 1) build_neighbours();
+  const size_t n = p.size(), nw = wk_.size();
+  const double dt_ = dt;
+  if (!law_ || law_->key != prm.contact_law) law_ = &contact_law(prm.contact_law);
+  const ContactLawRow& law = *law_;
+  // Per-material pair parameters (the law's: paper eqs 3-4 with mean G, nu by default) and wall parameters.
+  const size_t nm = materials.size();
+  pp_.resize(nm * nm);
+  wp_.resize(nm);
+  for (size_t a = 0; a < nm; ++a) {
+    wp_[a] = law.wall_params(wall_params((int)a));
+    for (size_t b = 0; b < nm; ++b)
+      pp_[a * nm + b] = law.params(materials[a], effective_mu((int)a), materials[b], effective_mu((int)b));
+  }
+  std::array<Vec3, 6> wnrm, wvel;
+  for (int wl = 0; wl < 6; ++wl) {
+    wnrm[wl].setZero();
+    wnrm[wl][wl / 2] = (wl % 2 == 0) ? 1.0 : -1.0;  // wall normal into the specimen
+    wvel[wl].setZero();
+    wvel[wl][wl / 2] = wall_vel[wl];
+  }
+  const double delta = prm.damping, h = dt, gz = prm.gravity, ds = prm.density_scale;
+  double maxd2 = 0;
+  constexpr size_t kOwnerChunk = 64;
+  const PairKernel kernel = law.kernel[(int)kernel_isa_][nm == 1][update_history];
+  const WallKernel wall_loop = law.wall_loop[update_history];
+  static_assert(sizeof(InContrib) == 6 * sizeof(double));
+  static_assert(sizeof(LawParams) == 3 * sizeof(double));  // read as triples
+  static_assert(sizeof(Vec3) == 3 * sizeof(double));
+  const PairKernelArgs ka{pi_.data(), pj_.data(), p.x.data()->data(), p.v.data()->data(), p.w.data()->data(), p.r.data(), p.mat.data(), pp_.data(), nm, dt_,
+                          pshear_.data()->data()};
+  const WallSet& ws = wall_set;
+  Vec3* const whist[6] = {wall_shear[0].data(), wall_shear[1].data(), wall_shear[2].data(),
+                          wall_shear[3].data(), wall_shear[4].data(), wall_shear[5].data()};
+  const WallKernelArgs wka{wk_.data(), wwl_.data(), p.x.data(), p.v.data(), p.w.data(), p.r.data(), p.mat.data(),
+                           wp_.data(), wnrm.data(), wvel.data(), wall_pos.data(), ws.nearer_only.data(),
+                           ws.touch_at_zero.data(), whist, dt_, wf_.data(), wt_.data(), wfn_.data(), wkn_.data(),
+                           wover_.data(), wtouch_.data(), wslide_.data()};
+  const bool ext = (bool)external_force;
+  const double t_now = time;
+#ifdef _OPENMP
+  scratch_.resize((size_t)std::max(1, omp_get_max_threads()));
+#else
+  scratch_.resize(1);
+#endif
+#pragma omp parallel
+  {
+    {  // this thread's pairs: those owned by its block of grains (the same partition as every other loop),
+       // in chunks of owners, each summed over its own pairs while the chunk's pair outputs are in L1
+      size_t g0, g1;
+      par::block_of(n, par::thread_id(), par::thread_count(), g0, g1);
+      for (size_t gb = g0; gb < g1; gb += kOwnerChunk) {
+        const size_t ge = std::min(g1, gb + kOwnerChunk);
+        std::vector<double>& out = scratch_[par::thread_id()];
+        out.resize(8 * (size_t)(pstart_[ge] - pstart_[gb]));
+        kernel(ka, pstart_[gb], pstart_[ge], out.data());
+        for (size_t k = gb; k < ge; ++k) {
+          const double rk = p.r[k];
+          Vec3 Fo = Vec3::Zero(), To = Vec3::Zero();
+          for (uint32_t q = pstart_[k]; q < pstart_[k + 1]; ++q) {
+            const double* o = out.data() + 8 * (size_t)(q - pstart_[gb]);  // f[3], n x s[3], U, sliding
+            InContrib& in = pin_[inslot_[q]];  // the partner's side, stored where its gather reads in order
+            const double U = o[6];
+            pover_[q] = U;
+            pslide_[q] = o[7] != 0.0;
+            if (U <= 0) {
+              // Exact no-ops in the partner's sums F -= f, T += tj, whatever their signs: +0 and -0.
+              for (int c = 0; c < 3; ++c) {
+                in.f[c] = 0.0;
+                in.tj[c] = -0.0;
+              }
+              continue;
+            }
+            const double li = rk - 0.5 * U;           // k is the owner
+            const double lj = p.r[pj_[q]] - 0.5 * U;  // the partner's branch length
+            for (int c = 0; c < 3; ++c) {
+              Fo[c] += o[c];
+              To[c] -= li * o[3 + c];
+              in.f[c] = o[c];
+              in.tj[c] = -lj * o[3 + c];
+            }
+          }
+          p.f[k] = Fo;  // own-pair sums, completed by the gather below
+          p.t[k] = To;
+        }
+      }
+    }
+    {  // this thread's block of wall entries, through the law's wall loop
+      size_t c0, c1;
+      par::block_of(nw, par::thread_id(), par::thread_count(), c0, c1);
+      wall_loop(wka, c0, c1);
+    }
+#pragma omp barrier  // every pair and wall force is known
+#pragma omp for schedule(static) reduction(max : maxd2) nowait  // the region's end is the barrier
+    for (size_t k = 0; k < n; ++k) {
+      // Fixed order (see the header): incoming pairs, own pairs, gravity, walls 0..5.
+      Vec3 F = Vec3::Zero(), T = Vec3::Zero();
+      for (uint32_t e = instart_[k]; e < instart_[k + 1]; ++e) {  // in order, written by the owners
+        const InContrib& in = pin_[e];
+        for (int c = 0; c < 3; ++c) {
+          F[c] -= in.f[c];
+          T[c] += in.tj[c];
+        }
+      }
+      F += p.f[k];
+      T += p.t[k];
+      if (gz != 0) F[2] -= mass_[k] / ds * gz;
+      for (uint32_t e = wgstart_[k]; e < wgstart_[k + 1]; ++e) {
+        const uint32_t c = wgent_[e];
+        if (wfn_[c] <= 0) continue;
+        F += wf_[c];
+        T += wt_[c];
+      }
+      if (ext) F += external_force(p.id[k], t_now);
+      p.f[k] = F;
+      p.t[k] = T;
+      if (!integrate) continue;
+      // Cundall local non-viscous damping, per degree of freedom: F_d = -delta |F| sign(v) (Cundall 1987),
+      // using the half-step velocity (PFC centred-difference scheme).
+      if (delta != 0)
+        for (int c = 0; c < 3; ++c) {
+          F[c] -= delta * std::abs(F[c]) * sgn(p.v[k][c]);
+          T[c] -= delta * std::abs(T[c]) * sgn(p.w[k][c]);
+        }
+      p.v[k] += (h / mass_[k]) * F;
+      p.w[k] += (h / inertia_[k]) * T;
+      p.x[k] += h * p.v[k];
+      maxd2 = std::max(maxd2, (p.x[k] - x_build_[k]).squaredNorm());
+    }
+  }
+  // Serial, fixed-order wall sums: bit-identical for any thread count.
+  for (int wl = 0; wl < 6; ++wl) {
+    double fsum = 0, ksum = 0;
+    for (size_t c = wofs_[wl]; c < wofs_[wl + 1]; ++c) {
+      fsum += wfn_[c];
+      ksum += wkn_[c];
+    }
+    wall_force[wl] = fsum;
+    wall_stiff[wl] = ksum;
+  }
+  if (integrate && maxd2 > 0.25 * skin_ * skin_) need_rebuild_ = true;
+  forces_current_ = !integrate;
+}
+
+void Simulation::compute_forces() { forces_and_integrate(false); }
+
+void Simulation::setup_forces() { forces_and_integrate(false, false); }
+
+// The integration loop of forces_and_integrate() on its own, with the forces of the last evaluation: the
+// same arithmetic, so compute_forces() + advance() gives the bits of step().
+void Simulation::advance() {
+  const size_t n = p.size();
+  const double delta = prm.damping, h = dt;
+  double maxd2 = 0;
+#pragma omp parallel for schedule(static) reduction(max : maxd2)
+  for (size_t k = 0; k < n; ++k) {
+    Vec3 F = p.f[k], T = p.t[k];
+    if (delta != 0)
+      for (int c = 0; c < 3; ++c) {
+        F[c] -= delta * std::abs(F[c]) * sgn(p.v[k][c]);
+        T[c] -= delta * std::abs(T[c]) * sgn(p.w[k][c]);
+      }
+    p.v[k] += (h / mass_[k]) * F;
+    p.w[k] += (h / inertia_[k]) * T;
+    p.x[k] += h * p.v[k];
+    maxd2 = std::max(maxd2, (p.x[k] - x_build_[k]).squaredNorm());
+  }
+  if (maxd2 > 0.25 * skin_ * skin_) need_rebuild_ = true;
+  forces_current_ = false;
+  servo_and_move_walls();
+  ++step_count;
+  time += dt;
+  if (hook) hook->after_step(*this);
+}
+
+void Simulation::advance_prescribed() {
+  if (need_rebuild_ || pstart_.size() != p.size() + 1) build_neighbours();
+  const size_t n = p.size();
+  const double h = dt;
+  double maxd2 = 0;
+#pragma omp parallel for schedule(static) reduction(max : maxd2)
+  for (size_t k = 0; k < n; ++k) {
+    p.x[k] += h * p.v[k];
+    maxd2 = std::max(maxd2, (p.x[k] - x_build_[k]).squaredNorm());
+  }
+  if (maxd2 > 0.25 * skin_ * skin_) need_rebuild_ = true;
+  forces_current_ = false;
+  for (int wl = 0; wl < 6; ++wl) {
+    wall_pos[wl] += wall_vel[wl] * dt;
+    if (std::abs(wall_pos[wl] - wall_build_[wl]) > 0.5 * skin_) need_rebuild_ = true;
+  }
+  ++step_count;
+  time += dt;
+}
+
+// LAMMPS velocity Verlet from (x0, v0): F0 at setup, v(1/2) = v0 + dt/2 F0/m, x1 = x0 + dt v(1/2); from then on
+// crushprobe's leapfrog with half-step velocities is the same scheme.
+void Simulation::start_from_full_step() {
+  setup_forces();
+  const size_t n = p.size();
+  const double hh = 0.5 * dt, delta = prm.damping;
+  for (size_t k = 0; k < n; ++k) {
+    Vec3 F = p.f[k], T = p.t[k];
+    if (delta != 0)  // Cundall damping with the signs of the full-step velocities (LAMMPS: fix external at setup)
+      for (int c = 0; c < 3; ++c) {
+        F[c] -= delta * std::abs(F[c]) * sgn(p.v[k][c]);
+        T[c] -= delta * std::abs(T[c]) * sgn(p.w[k][c]);
+      }
+    p.v[k] += (hh / mass_[k]) * F;
+    p.w[k] += (hh / inertia_[k]) * T;
+  }
+  advance_prescribed();
+}
+
+}  // namespace cp

@@ -1,0 +1,313 @@
+// The neighbour list (ARCHITECTURE.md, the step, 1): spatial order, the half list with incoming pairs, wall
+// candidates, and contact histories carried over by index or by id.
+#include "solver/simulation.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numeric>
+
+#include "solver/parallel.hpp"
+
+namespace cp {
+
+std::vector<Simulation::PairHistory> Simulation::export_pair_histories() const {
+  if (have_pending_ && pi_.empty()) return pending_;
+  std::vector<PairHistory> h;
+  for (size_t k = 0; k < pi_.size(); ++k) {
+    if (pshear_[k].squaredNorm() == 0.0) continue;
+    // Ids as they were when the list was built: valid even after grains were added or removed since.
+    const uint64_t a = build_ids_[pi_[k]], b = build_ids_[pj_[k]];
+    h.push_back({a, b, pshear_[k]});  // owner has the lower id by construction
+  }
+  std::sort(h.begin(), h.end(), [](const PairHistory& u, const PairHistory& v) {
+    return u.id_lo != v.id_lo ? u.id_lo < v.id_lo : u.id_hi < v.id_hi;
+  });
+  return h;
+}
+
+void Simulation::import_pair_histories(const std::vector<PairHistory>& h) {
+  pending_ = h;
+  std::sort(pending_.begin(), pending_.end(), [](const PairHistory& u, const PairHistory& v) {
+    return u.id_lo != v.id_lo ? u.id_lo < v.id_lo : u.id_hi < v.id_hi;
+  });
+  have_pending_ = true;
+  pi_.clear();
+  need_rebuild_ = true;
+}
+
+// Cells of twice the largest radius, ordered z-major, so contiguous blocks of particles are slabs in z.
+void Simulation::spatial_sort() {
+  const size_t n = p.size();
+  double rmax = 0;
+  for (size_t k = 0; k < n; ++k) rmax = std::max(rmax, p.r[k]);
+  std::array<int, 3> nc;
+  for (int a = 0; a < 3; ++a) nc[a] = std::max(1, std::min(1024, (int)std::floor(length(a) / (2 * rmax))));
+  std::vector<std::pair<uint64_t, uint64_t>> key(n);  // (cell, id): ids break ties, so the order is unique
+  for (size_t k = 0; k < n; ++k) {
+    uint64_t c = 0;
+    for (int a = 2; a >= 0; --a) {
+      const int ca = std::clamp((int)std::floor((p.x[k][a] - wall_pos[2 * a]) / length(a) * nc[a]), 0, nc[a] - 1);
+      c = c * (uint64_t)nc[a] + (uint64_t)ca;
+    }
+    key[k] = {c, p.id[k]};
+  }
+  std::vector<uint32_t> order(n);
+  std::iota(order.begin(), order.end(), 0u);
+  std::sort(order.begin(), order.end(), [&](uint32_t a, uint32_t b) { return key[a] < key[b]; });
+  p.permute(order);
+}
+
+void Simulation::build_neighbours() {
+  const size_t n = p.size();
+  const bool sort_now = prm.sort_interval > 0 && n > 1 && (!sorted_once_ || builds_since_sort_ + 1 >= (uint64_t)prm.sort_interval);
+  // Index-keyed transfer when nothing was reordered since the last build (the common case); else by ids.
+  const bool same_indexing = !sort_now && !have_pending_ && !topology_changed_ && build_ids_ == p.id;
+  std::vector<PairHistory> hist;
+  if (!same_indexing) hist = have_pending_ ? std::move(pending_) : export_pair_histories();
+  have_pending_ = false;
+  pending_.clear();
+  // Ids in the order wall_shear is stored in: that of the last build (or, before any, of the caller).
+  const std::vector<uint64_t> ws_ids = build_ids_.empty() ? p.id : build_ids_;
+  if (sort_now) {
+    spatial_sort();
+    builds_since_sort_ = 0;
+    sorted_once_ = true;
+  } else {
+    ++builds_since_sort_;
+  }
+  if (mass_.size() != n || topology_changed_ || sort_now) {  // grains added, removed or moved: recompute masses
+    mass_.resize(n);
+    inertia_.resize(n);
+    for (size_t k = 0; k < n; ++k) {
+      const double m = grain_mass(k);
+      mass_[k] = m;
+      inertia_[k] = 0.4 * m * p.r[k] * p.r[k];
+    }
+  }
+  // Cell list over the box spanned by the walls (grains slightly outside are clamped to edge cells).
+  double rmax = 0;
+  for (size_t k = 0; k < n; ++k) rmax = std::max(rmax, p.r[k]);
+  // Cells of half the largest cutoff: with a wide grading (fines of a quarter of rmax) a grain need only scan
+  // the cells within its own reach r_i + rmax + skin, about a quarter of the 27 cells of size 2 rmax + skin.
+  const double cell = 0.5 * (2 * rmax + skin_);
+  std::array<int, 3> nc;
+  std::array<double, 3> lo;
+  for (int a = 0; a < 3; ++a) {
+    lo[a] = wall_pos[2 * a];
+    nc[a] = std::max(1, std::min(512, (int)std::floor(length(a) / cell)));
+  }
+  auto cell_of = [&](double x, int a) {  // monotone in x
+    const int c = (int)std::floor((x - lo[a]) / length(a) * nc[a]);
+    return std::clamp(c, 0, nc[a] - 1);
+  };
+  auto cidx = [&](const Vec3& x, int a) { return cell_of(x[a], a); };
+  const size_t ncell = (size_t)nc[0] * nc[1] * nc[2];
+  std::vector<uint32_t> cstart(ncell + 1, 0), cpart(n), pc(n);
+  for (size_t k = 0; k < n; ++k) {
+    pc[k] = (uint32_t)((size_t)cidx(p.x[k], 0) + nc[0] * ((size_t)cidx(p.x[k], 1) + nc[1] * (size_t)cidx(p.x[k], 2)));
+    cstart[pc[k] + 1]++;
+  }
+  std::partial_sum(cstart.begin(), cstart.end(), cstart.begin());
+  {
+    std::vector<uint32_t> fill(cstart.begin(), cstart.end() - 1);
+    for (size_t k = 0; k < n; ++k) cpart[fill[pc[k]]++] = (uint32_t)k;
+  }
+  // Cell-ordered copies of positions and radii: a row of three x-cells is one contiguous range.
+  std::vector<double> cxs(n), cys(n), czs(n), crs(n);
+  for (size_t e = 0; e < n; ++e) {
+    const uint32_t j = cpart[e];
+    cxs[e] = p.x[j][0];
+    cys[e] = p.x[j][1];
+    czs[e] = p.x[j][2];
+    crs[e] = p.r[j];
+  }
+  // Candidate search in parallel: thread t finds, for its block of grains, the partners with a higher id (its
+  // own pairs, sorted by partner id) and those with a lower id (the owners of its incoming pairs, sorted by
+  // owner id). The distance test is symmetric to the last bit, so both sides find the same pairs; the lists
+  // are the same for any thread count.
+  std::vector<uint32_t> old_start, old_j;
+  std::vector<Vec3> old_shear;
+  old_start.swap(pstart_);
+  old_j.swap(pj_);
+  old_shear.swap(pshear_);
+  pstart_.assign(n + 1, 0);
+  instart_.assign(n + 1, 0);
+#ifdef _OPENMP
+  const size_t maxt = (size_t)std::max(1, omp_get_max_threads());  // >= the region's team size
+#else
+  const size_t maxt = 1;
+#endif
+  std::vector<std::vector<uint32_t>> own(maxt), inc(maxt);
+  size_t np = 0;
+#pragma omp parallel
+  {
+    const int t = par::thread_id(), nt = par::thread_count();
+    size_t i0, i1;
+    par::block_of(n, t, nt, i0, i1);
+    std::vector<uint32_t>& out = own[t];
+    std::vector<uint32_t>& in = inc[t];
+    std::vector<std::pair<uint64_t, uint32_t>> hi, lo_;
+    for (size_t i = i0; i < i1; ++i) {
+      hi.clear();
+      lo_.clear();
+      const double xi = p.x[i][0], yi = p.x[i][1], zi = p.x[i][2], ri = p.r[i], skin = skin_;
+      // Reach: every partner passing the test below lies within r_i + rmax + skin on each axis (margin for
+      // round-off; the test alone decides, so the margin changes no list).
+      const double reach = (ri + rmax + skin) * (1 + 1e-9);
+      const int x0 = cell_of(xi - reach, 0), x1 = cell_of(xi + reach, 0);
+      const int y0 = cell_of(yi - reach, 1), y1 = cell_of(yi + reach, 1);
+      const int z0 = cell_of(zi - reach, 2), z1 = cell_of(zi + reach, 2);
+      const uint64_t idi = p.id[i];
+      for (int z = z0; z <= z1; ++z) {
+        for (int y = y0; y <= y1; ++y) {
+          const size_t row = nc[0] * ((size_t)y + nc[1] * (size_t)z);
+          const uint32_t e0 = cstart[row + x0], e1 = cstart[row + x1 + 1];
+          for (uint32_t e = e0; e < e1; ++e) {
+            // Same expression as from j's side (symmetric to the last bit): both find the pair.
+            const double rc = ri + crs[e] + skin;  // (r_i + r_j) + skin: commutative, so symmetric
+            const double dx = xi - cxs[e], dy_ = yi - cys[e], dz_ = zi - czs[e];
+            if (dx * dx + dy_ * dy_ + dz_ * dz_ < rc * rc) {
+              const uint32_t j = cpart[e];
+              if (j == i) continue;
+              const uint64_t idj = p.id[j];
+              (idj > idi ? hi : lo_).emplace_back(idj, j);
+            }
+          }
+        }
+      }
+      std::sort(hi.begin(), hi.end());
+      std::sort(lo_.begin(), lo_.end());
+      for (auto& c : hi) out.push_back(c.second);
+      for (auto& c : lo_) in.push_back(c.second);
+      pstart_[i + 1] = (uint32_t)hi.size();
+      instart_[i + 1] = (uint32_t)lo_.size();
+    }
+#pragma omp barrier
+#pragma omp single
+    {
+      std::partial_sum(pstart_.begin(), pstart_.end(), pstart_.begin());
+      std::partial_sum(instart_.begin(), instart_.end(), instart_.begin());
+      np = pstart_[n];
+      pj_.resize(np);
+      pi_.resize(np);
+      inpair_.resize(np);
+      pshear_.assign(np, Vec3::Zero());
+      pover_.assign(np, 0.0);
+      pin_.assign(np, InContrib{});
+      inslot_.assign(np, 0);
+      pslide_.assign(np, 0);
+    }
+    // (implicit barrier) copy this block's lists into place
+    std::copy(out.begin(), out.end(), pj_.begin() + pstart_[i0]);
+    for (size_t i = i0; i < i1; ++i) std::fill(pi_.begin() + pstart_[i], pi_.begin() + pstart_[i + 1], (uint32_t)i);
+    std::copy(in.begin(), in.end(), inpair_.begin() + instart_[i0]);  // owner indices for now
+#pragma omp barrier
+    // Owner index -> pair index: this grain's position in the owner's list (sorted by partner id).
+    for (size_t i = i0; i < i1; ++i)
+      for (uint32_t e = instart_[i]; e < instart_[i + 1]; ++e) {
+        const uint32_t j = inpair_[e];
+        const auto b0 = pj_.begin() + pstart_[j], b1 = pj_.begin() + pstart_[j + 1];
+        const auto it = std::lower_bound(b0, b1, p.id[i], [&](uint32_t q, uint64_t id) { return p.id[q] < id; });
+        inpair_[e] = (uint32_t)(it - pj_.begin());
+        inslot_[inpair_[e]] = e;
+      }
+  }
+  if (same_indexing) {
+    transfer_histories(old_start, old_j, old_shear);
+  } else if (!hist.empty()) {
+    // Transfer by id: hist is sorted by (id_lo, id_hi); owner lists are sorted by partner id.
+#pragma omp parallel for schedule(static, 256)
+    for (size_t i = 0; i < n; ++i) {
+      if (pstart_[i] == pstart_[i + 1]) continue;
+      auto it = std::lower_bound(hist.begin(), hist.end(), p.id[i],
+                                 [](const PairHistory& h, uint64_t id) { return h.id_lo < id; });
+      for (uint32_t k = pstart_[i]; k < pstart_[i + 1] && it != hist.end() && it->id_lo == p.id[i]; ++k) {
+        const uint64_t jid = p.id[pj_[k]];
+        while (it != hist.end() && it->id_lo == p.id[i] && it->id_hi < jid) ++it;
+        if (it != hist.end() && it->id_lo == p.id[i] && it->id_hi == jid) pshear_[k] = it->shear;
+      }
+    }
+  }
+  // Wall candidates: grains closer than the skin to a wall. Wall shear histories follow the grain's id.
+  std::vector<size_t> old_index;  // old position of each particle's wall shear (SIZE_MAX: new grain)
+  if (ws_ids != p.id) {
+    std::vector<std::pair<uint64_t, size_t>> m(ws_ids.size());
+    for (size_t k = 0; k < ws_ids.size(); ++k) m[k] = {ws_ids[k], k};
+    std::sort(m.begin(), m.end());
+    old_index.assign(n, SIZE_MAX);
+    for (size_t k = 0; k < n; ++k) {
+      auto it = std::lower_bound(m.begin(), m.end(), std::make_pair(p.id[k], (size_t)0));
+      if (it != m.end() && it->first == p.id[k]) old_index[k] = it->second;
+    }
+  }
+  if (id_order_.size() != n || build_ids_ != p.id) {  // memory order changed since the last build
+    id_order_.resize(n);
+    std::iota(id_order_.begin(), id_order_.end(), 0u);
+    if (!std::is_sorted(p.id.begin(), p.id.end()))
+      std::sort(id_order_.begin(), id_order_.end(), [&](uint32_t a, uint32_t b) { return p.id[a] < p.id[b]; });
+  }
+  wk_.clear();
+  wwl_.clear();
+  for (int wl = 0; wl < 6; ++wl) {
+    const int a = wl / 2;
+    if (!old_index.empty() || wall_shear[wl].size() != n) {
+      std::vector<Vec3> nw(n, Vec3::Zero());
+      for (size_t k = 0; k < n; ++k) {
+        const size_t o = old_index.empty() ? k : old_index[k];
+        if (o != SIZE_MAX && o < wall_shear[wl].size()) nw[k] = wall_shear[wl][o];
+      }
+      wall_shear[wl].swap(nw);
+    }
+    wofs_[wl] = wk_.size();
+    for (uint32_t k : id_order_) {  // id order: the wall force sums do not depend on memory order
+      const double gap = (wl % 2 == 0) ? p.x[k][a] - wall_pos[wl] : wall_pos[wl] - p.x[k][a];
+      if (wall_set.active[wl] && gap - p.r[k] < skin_) {
+        wk_.push_back((uint32_t)k);
+        wwl_.push_back((unsigned char)wl);
+      }
+    }
+    wall_build_[wl] = wall_pos[wl];
+  }
+  wofs_[6] = wk_.size();
+  const size_t nw = wk_.size();
+  wf_.assign(nw, Vec3::Zero());
+  wt_.assign(nw, Vec3::Zero());
+  wfn_.assign(nw, 0.0);
+  wkn_.assign(nw, 0.0);
+  wover_.assign(nw, 0.0);
+  wtouch_.assign(nw, 0);
+  wslide_.assign(nw, 0);
+  wgstart_.assign(n + 1, 0);
+  for (size_t c = 0; c < nw; ++c) wgstart_[wk_[c] + 1]++;
+  std::partial_sum(wgstart_.begin(), wgstart_.end(), wgstart_.begin());
+  wgent_.assign(nw, 0);
+  {
+    std::vector<uint32_t> fill(wgstart_.begin(), wgstart_.end() - 1);
+    for (size_t c = 0; c < nw; ++c) wgent_[fill[wk_[c]]++] = (uint32_t)c;  // wall order within a particle
+  }
+  x_build_ = p.x;
+  build_ids_ = p.id;
+  topology_changed_ = false;
+  need_rebuild_ = false;
+  ++rebuilds_;
+}
+
+// Same particles at the same indices: merge each owner's old and new partner lists (both sorted by partner id).
+void Simulation::transfer_histories(const std::vector<uint32_t>& old_start, const std::vector<uint32_t>& old_j,
+                                    const std::vector<Vec3>& old_shear) {
+  const size_t n = p.size();
+  if (old_start.size() != n + 1) return;
+#pragma omp parallel for schedule(static, 256)
+  for (size_t i = 0; i < n; ++i) {
+    uint32_t o = old_start[i];
+    const uint32_t oe = old_start[i + 1];
+    for (uint32_t k = pstart_[i]; k < pstart_[i + 1] && o < oe; ++k) {
+      const uint64_t jid = p.id[pj_[k]];
+      while (o < oe && p.id[old_j[o]] < jid) ++o;
+      if (o < oe && old_j[o] == pj_[k]) pshear_[k] = old_shear[o];
+    }
+  }
+}
+
+}  // namespace cp

@@ -1,0 +1,94 @@
+// run_stage(): a Stage (axis controls, ramp, completion criteria) run to completion.
+#include "solver/simulation.hpp"
+
+#include <fmt/core.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numeric>
+
+namespace cp {
+
+StageResult Simulation::run_stage(const Stage& st, const std::function<void(const Simulation&, const State&)>& on_check) {
+  StageResult r;
+  std::array<double, 3> start{};
+  for (int a = 0; a < 3; ++a) start[a] = st.axis[a].start >= 0 ? st.axis[a].start : wall_stress(a);
+  std::array<double, 3> L0{};
+  for (int a = 0; a < 3; ++a) L0[a] = length(a);
+  for (int a = 0; a < 3; ++a) r.peak_stress[a] = r.low_stress[a] = wall_stress(a);
+  friction_override = st.friction_override;
+  max_rate_override = st.max_rate;
+  control = st.axis;
+  const uint64_t check = std::max<uint64_t>(1, st.check_interval);
+  uint64_t events_seen = hook ? hook->event_count() : 0;
+  for (uint64_t k = 0; k < st.max_steps; ++k) {
+    const double lam = st.ramp_steps > 0 ? std::min(1.0, double(k + 1) / double(st.ramp_steps)) : 1.0;
+    for (int a = 0; a < 3; ++a)
+      if (st.axis[a].mode == AxisControl::Mode::Stress) control[a].target = start[a] + lam * (st.axis[a].target - start[a]);
+    step();
+    ++r.steps;
+    for (int a = 0; a < 3; ++a) {
+      const double sa = wall_stress(a);
+      r.peak_stress[a] = std::max(r.peak_stress[a], sa);
+      r.low_stress[a] = std::min(r.low_stress[a], sa);
+    }
+    if (st.stop_stress > 0) {  // exact stop: tested every step (three wall forces, no measure())
+      const double rate = st.axis[st.stop_axis].rate, sv = wall_stress(st.stop_axis);
+      const double togo = (rate >= 0 ? st.stop_stress - sv : sv - st.stop_stress) / st.stop_stress;
+      if (togo <= 0) {
+        r.converged = true;
+        r.reason = "stop stress reached";
+        r.stop_value = sv;
+        if (on_check) on_check(*this, measure());
+        break;
+      }
+      if (st.stop_band > 0 && st.axis[st.stop_axis].mode == AxisControl::Mode::Strain)
+        control[st.stop_axis].rate = rate * std::clamp(togo / st.stop_band, st.stop_min_rate, 1.0);
+    }
+    if ((k + 1) % check != 0) continue;
+    if (st.max_particles > 0 && p.size() > st.max_particles) {
+      r.reason = fmt::format("avalanche: {} particles exceed the stage's limit of {}", p.size(), st.max_particles);
+      r.avalanche = true;
+      break;
+    }
+    const State s = measure();
+    if (on_check) on_check(*this, s);
+    if (hook && hook->event_count() != events_seen) {
+      events_seen = hook->event_count();
+      r.last_event_step = k + 1;
+    }
+    if (st.stop_stress > 0) continue;
+    if (k + 1 < st.min_steps || lam < 1.0) continue;
+    if (st.quiet_steps > 0 && k + 1 - r.last_event_step < st.quiet_steps) continue;
+    bool ok = s.ufr < st.ufr_tol;
+    bool strain_done = st.strain_target <= 0;
+    for (int a = 0; a < 3; ++a) {
+      if (st.axis[a].mode == AxisControl::Mode::Stress) {
+        const double t = st.axis[a].target;
+        const double scale = std::max(std::abs(t), 1e-3 * std::max(1.0, std::abs(s.mean_stress())));
+        ok = ok && std::abs(s.stress[a] - t) / scale < st.stress_tol;
+      } else if (st.axis[a].mode == AxisControl::Mode::Strain && st.strain_target > 0) {
+        if (std::abs((L0[a] - length(a)) / L0[a]) >= st.strain_target) strain_done = true;
+      }
+    }
+    if (st.strain_target > 0 && strain_done) {
+      r.converged = true;
+      r.reason = "strain target reached";
+      break;
+    }
+    if (st.strain_target <= 0 && ok) {
+      r.converged = true;
+      r.reason = st.quiet_steps > 0 ? "stress, unbalanced-force and quiescence criteria met" : "stress and unbalanced-force criteria met";
+      break;
+    }
+  }
+  if (!r.converged && r.reason.empty()) r.reason = "max_steps reached";
+  friction_override = -1;
+  max_rate_override = -1;
+  for (int a = 0; a < 3; ++a) control[a] = AxisControl{};  // walls stop between stages
+  wall_vel.fill(0);
+  return r;
+}
+
+}  // namespace cp
