@@ -51,7 +51,7 @@ Section<CampaignState> prepare_section() {
       {"grains", "", ge(2), "grains of the generated specimen (4389 / 10397 / 35083: small / mid / large)", q(&StatePreparation::grains)},
       {"seed", "", ge(0), "seed of its random streams", q(&StatePreparation::seed)},
       {"eta", "-", between(0, 3, false, true), "radial path at eta = q/p (paper §5)", r(&RadialPathSpec::eta), {}, {}, false, true},
-      {"p_stop", "Pa", gt(0), "the path stops at this mean stress ...", r(&RadialPathSpec::p_stop), {}, between(1.0, 1e10), false, true,
+      {"p_stop", "Pa", capped(gt(0), 1e11), "the path stops at this mean stress ...", r(&RadialPathSpec::p_stop), {}, between(1.0, 1e10), false, true,
        "unset"},
       {"ig_stop", "-", gt(0), "... or at this grading index I_G (Table 4)", r(&RadialPathSpec::ig_stop), {}, {}, false, true, "unset"},
       {"dp_fraction", "-", between(0, 1, true, false), "increments of p, as a fraction of p", r(&RadialPathSpec::dp_fraction), {}, {},
@@ -85,7 +85,7 @@ Section<CampaignFile> probe_section() {
   Section<CampaignFile> s = in_plan(sections::probe(), &Campaign::probe);
   s.doc = "the probes: directions, models and one probe (paper §3)";
   s.rows.insert(s.rows.begin(),
-                {{"directions", "", ge(1), "directions over 360 deg", plan_field(&Campaign::directions)},
+                {{"directions", "", capped(ge(1), 3600), "directions over 360 deg (the cap: 0.1 deg apart)", plan_field(&Campaign::directions)},
                  {"first_deg", "deg", any(), "the first direction", plan_field(&Campaign::first_deg)},
                  {"models", "", any(), "the tasks of each direction", field(&CampaignFile::models),
                   {"reference", "noncrushable", "elastic", "load_unload_reference", "load_unload_noncrushable", "pure_crushing"}}});

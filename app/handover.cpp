@@ -10,9 +10,7 @@ namespace cp {
 using namespace schema;
 
 void FileSettings::fail(const std::string& key, const std::string& what) const {
-  const auto it = set.find(key);
-  throw InputError(it != set.end() && it->second > 0 ? fmt::format("{}: line {}: key '{}': {}", source, it->second, key, what)
-                                                      : fmt::format("{}: key '{}': {}", source, key, what));
+  throw InputError(key_message(source, set, key, what));
 }
 
 namespace {

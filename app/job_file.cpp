@@ -11,9 +11,7 @@ namespace cp {
 using namespace schema;
 
 void JobConfig::fail(const std::string& key, const std::string& what) const {
-  const auto it = set.find(key);
-  throw InputError(it != set.end() && it->second > 0 ? fmt::format("{}: line {}: key '{}': {}", source, it->second, key, what)
-                                                      : fmt::format("{}: key '{}': {}", source, key, what));
+  throw InputError(key_message(source, set, key, what));
 }
 
 namespace {
@@ -44,7 +42,7 @@ Section<JobConfig> triaxial_section() {
   Section<JobConfig> s{"triaxial", "drained triaxial compression, paper Fig. 5a (kind = \"triaxial\")"};
   auto t = [](auto m) { return [m](JobConfig& c) -> Ref { return &(c.triaxial.*m); }; };
   s.rows = {
-      {"cell_pressure", "Pa", gt(0), "sigma_3, servo-held", t(&TriaxialSpec::cell_pressure), {}, between(1.0, 1e10)},
+      {"cell_pressure", "Pa", capped(gt(0), 1e11), "sigma_3, servo-held", t(&TriaxialSpec::cell_pressure), {}, between(1.0, 1e10)},
       {"rate", "1/s", gt(0), "axial strain rate", t(&TriaxialSpec::rate)},
       {"axial_strain", "-", between(0, 0.5, true, true), "the test ends at this axial strain", t(&TriaxialSpec::axial_strain)},
       {"relative_density", "-", between(0, 1, true, true), "target Dr between the material's own density limits",
@@ -113,8 +111,12 @@ void check_job(JobConfig& c, Document& d) {
   c.oedo.check_interval = c.stage_check_interval();
   if (d.has("triaxial") && c.kind != "triaxial") d.fail("triaxial", "only with job.kind = \"triaxial\"");
   if (c.triaxial_crushable && !c.crushing.enabled) d.fail("triaxial.crushable", "needs a [crushing] section");
+  // Sections the job's kind would never read: both keys named (job.kind by its line, or as the default).
+  const std::string kind_at = d.line("job.kind") ? "job.kind, line " + std::to_string(d.line("job.kind")) : "job.kind by default";
   if (c.oedometer && (c.kind == "prepare" || c.kind == "triaxial"))
-    d.fail("oedometer", "a " + c.kind + " job runs no oedometric path (job.kind, line " + std::to_string(d.line("job.kind")) + ")");
+    d.fail("oedometer", "a " + c.kind + " job runs no oedometric path (" + kind_at + ")");
+  for (const char* sec : {"envelope", "probe"})
+    if (d.has(sec) && c.kind != "envelope") d.fail(sec, "a " + c.kind + " job runs no probes: only with job.kind = \"envelope\" (" + kind_at + ")");
   if (!c.checkpoint.empty()) {
     if (c.kind == "triaxial") d.fail("job.checkpoint", "a triaxial job packs its own specimen");
     for (const auto& [key, line] : d.keys_set())

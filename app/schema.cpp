@@ -17,11 +17,37 @@ bool Range::contains(double v) const {
   return true;
 }
 
+namespace {
+// Bounds as written in a file: 1e13, not 10000000000000 (values up to 1e6 as they are).
+std::string bound(double v) {
+  if (std::abs(v) <= 1e6 && v == std::floor(v)) return fmt::format("{}", v);
+  std::string s = fmt::format("{:g}", v);
+  for (const char* from : {"e+0", "e+", "e-0"}) {
+    const size_t p = s.find(from);
+    if (p != std::string::npos) s.replace(p, std::string(from).size(), from[1] == '-' ? "e-" : "e");
+  }
+  return s;
+}
+}  // namespace
+
+std::string Range::violated_by(double v) const {
+  if (!cap) return text();
+  if (!(v <= hi)) return "at most " + bound(hi);
+  Range lower = *this;
+  lower.hi = HUGE_VAL, lower.cap = false;
+  return lower.text();
+}
+
 std::string Range::text() const {
+  if (cap) {
+    Range lower = *this;
+    lower.hi = HUGE_VAL, lower.cap = false;
+    return (lower.bounded() ? lower.text() + ", " : "") + "at most " + bound(hi);
+  }
   const bool fl = std::isfinite(lo), fh = std::isfinite(hi);
-  if (fl && fh) return fmt::format("in {}{}, {}{}", lo_open ? "(" : "[", lo, hi, hi_open ? ")" : "]");
-  if (fl) return fmt::format("{} {}", lo_open ? ">" : ">=", lo);
-  if (fh) return fmt::format("{} {}", hi_open ? "<" : "<=", hi);
+  if (fl && fh) return fmt::format("in {}{}, {}{}", lo_open ? "(" : "[", bound(lo), bound(hi), hi_open ? ")" : "]");
+  if (fl) return fmt::format("{} {}", lo_open ? ">" : ">=", bound(lo));
+  if (fh) return fmt::format("{} {}", hi_open ? "<" : "<=", bound(hi));
   return "any";
 }
 
@@ -58,16 +84,23 @@ int Document::line(const std::string& key) const {
 
 void Document::mark(const std::string& key, const toml::node& n) { set_[key] = (int)n.source().begin.line; }
 
+std::string key_message(const std::string& file, int line, const std::string& key, const std::string& what) {
+  return line > 0 ? fmt::format("{}: line {}: key '{}': {}", file, line, key, what) : fmt::format("{}: key '{}': {}", file, key, what);
+}
+
+std::string key_message(const std::string& file, const std::map<std::string, int>& set, const std::string& key,
+                        const std::string& what) {
+  const auto it = set.find(key);
+  return key_message(file, it != set.end() ? it->second : 0, key, what);
+}
+
 void Document::fail(const std::string& key, const std::string& what, const toml::node* at) const {
   int l = line(key);
   if (!l && at) l = (int)at->source().begin.line;
-  throw InputError(l ? fmt::format("{}: line {}: key '{}': {}", name_, l, key, what) : fmt::format("{}: key '{}': {}", name_, key, what));
+  throw InputError(key_message(name_, l, key, what));
 }
 
-void Document::warn(const std::string& key, const std::string& what) {
-  const int l = line(key);
-  warnings_.push_back(l ? fmt::format("{}: line {}: key '{}': {}", name_, l, key, what) : fmt::format("{}: key '{}': {}", name_, key, what));
-}
+void Document::warn(const std::string& key, const std::string& what) { warnings_.push_back(key_message(name_, line(key), key, what)); }
 
 namespace {
 // "state[1].prepare.eta" -> "state[].prepare.eta": the documented form of a key.
@@ -216,7 +249,7 @@ double number(const toml::node& n, Document& d, const std::string& key, const Ra
   const auto v = n.is_number() ? n.value<double>() : std::nullopt;
   if (!v) d.fail(key, std::string("expected ") + what, &n);
   if (!std::isfinite(*v)) d.fail(key, "must be finite (got " + format_number(*v) + ")", &n);
-  if (!range.contains(*v)) d.fail(key, "must be " + range.text() + " (got " + format_number(*v) + ")", &n);
+  if (!range.contains(*v)) d.fail(key, "must be " + range.violated_by(*v) + " (got " + format_number(*v) + ")", &n);
   return *v;
 }
 int64_t integer(const toml::node& n, Document& d, const std::string& key, const Range& range, int64_t lo, int64_t hi) {
@@ -225,7 +258,7 @@ int64_t integer(const toml::node& n, Document& d, const std::string& key, const 
     if (n.is_floating_point()) d.fail(key, "expected an integer (got " + format_number(*n.value<double>()) + ")", &n);
     d.fail(key, "expected an integer", &n);
   }
-  if (!range.contains((double)*v)) d.fail(key, "must be " + range.text() + " (got " + std::to_string(*v) + ")", &n);
+  if (!range.contains((double)*v)) d.fail(key, "must be " + range.violated_by((double)*v) + " (got " + std::to_string(*v) + ")", &n);
   if (*v < lo) d.fail(key, fmt::format("must be at least {} (got {})", lo, *v), &n);
   if (*v > hi) d.fail(key, fmt::format("must be at most {} (got {})", hi, *v), &n);
   return *v;

@@ -22,11 +22,14 @@ namespace cp::schema {
 struct Range {
   double lo = -HUGE_VAL, hi = HUGE_VAL;
   bool lo_open = false, hi_open = false;
+  bool cap = false;  // hi is a sanity bound far beyond any physical value (issue 15: G = 1e300 ran)
   bool contains(double v) const;
   bool bounded() const { return std::isfinite(lo) || std::isfinite(hi); }
-  std::string text() const;  // "> 0", ">= 1", "(0, 1]", "any"
+  std::string text() const;  // "> 0", ">= 1", "in (0, 1]", "> 0, at most 1e13", "any"
+  std::string violated_by(double v) const;  // what v breaks: text(), or "at most 1e13" for a cap
 };
 inline Range any() { return {}; }
+inline Range capped(Range r, double hi) { return {r.lo, hi, r.lo_open, false, true}; }
 inline Range gt(double lo) { return {lo, HUGE_VAL, true, false}; }
 inline Range ge(double lo) { return {lo, HUGE_VAL, false, false}; }
 inline Range between(double lo, double hi, bool lo_open = false, bool hi_open = false) { return {lo, hi, lo_open, hi_open}; }
@@ -54,6 +57,12 @@ template <class T> struct Row {
 struct KeyDoc {
   std::string key, type, unit, range, def, doc;
 };
+
+// The one form of every error and warning about a key: "FILE: line N: key 'k': what" ("FILE: key 'k': what"
+// when the line is unknown, 0); the second looks the line up in the keys a file sets.
+std::string key_message(const std::string& file, int line, const std::string& key, const std::string& what);
+std::string key_message(const std::string& file, const std::map<std::string, int>& set, const std::string& key,
+                        const std::string& what);
 
 // One input file being read: its name, its tree, the keys it sets (with their lines) and its warnings.
 class Document {

@@ -24,7 +24,7 @@ Section<SpecimenSpec> specimen() {
   s.rows = {
       {"preset", "", any(), "tiny (300 grains, tests) | small 4389 | mid 10397 | large 35083 (paper Table 2) | custom",
        field(&SpecimenSpec::preset), {"tiny", "small", "mid", "large", "custom"}},
-      {"grains", "", ge(1), "number of grains (with preset = \"custom\" only)", field(&SpecimenSpec::n_grains), {}, {}, false, true,
+      {"grains", "", capped(ge(1), 1e6), "number of grains (with preset = \"custom\" only; the cap: memory and days of run)", field(&SpecimenSpec::n_grains), {}, {}, false, true,
        "the preset's"},
       {"seed", "", ge(0), "seed of every random stream (placement, sizes, strengths, split orientations)", field(&SpecimenSpec::seed)},
       {"initial_solid_fraction", "-", between(0, 0.5, true, true), "solid fraction of the loose random placement box",
@@ -48,11 +48,11 @@ Section<SpecimenSpec> specimen() {
 Section<Material> material() {
   Section<Material> s{"material", "the grains (paper §4.1; Table 1 unknown: calibrated, verification/calibration/)"};
   s.rows = {
-      {"G", "Pa", gt(0), "shear modulus of the grains", field(&Material::G), {}, kModulus},
+      {"G", "Pa", capped(gt(0), 1e13), "shear modulus of the grains (the cap: 20x diamond)", field(&Material::G), {}, kModulus},
       {"nu", "-", between(-1, 0.5, true, true), "Poisson ratio", field(&Material::nu)},
       {"mu", "-", ge(0), "contact friction coefficient (calibrated with sigma_lim0 and var to Table 2)", field(&Material::mu), {},
        between(0, 10)},
-      {"density", "kg/m3", gt(0), "grain density", field(&Material::density), {}, between(100, 30000)},
+      {"density", "kg/m3", capped(gt(0), 1e5), "grain density", field(&Material::density), {}, between(100, 30000)},
   };
   return s;
 }
@@ -60,7 +60,7 @@ Section<Material> material() {
 Section<WallMaterial> walls() {
   Section<WallMaterial> s{"walls", "the six rigid walls: rigid (G = 0) and smooth by default, paper §4.1"};
   s.rows = {
-      {"G", "Pa", ge(0), "shear modulus of the walls (0: rigid)", field(&WallMaterial::G)},
+      {"G", "Pa", capped(ge(0), 1e13), "shear modulus of the walls (0: rigid)", field(&WallMaterial::G)},
       {"nu", "-", between(-1, 0.5, true, true), "Poisson ratio of the walls", field(&WallMaterial::nu)},
       {"mu", "-", ge(0), "wall friction (the smaller of grain and wall friction acts)", field(&WallMaterial::mu)},
   };
@@ -77,9 +77,9 @@ Section<SolverParams> solver() {
       {"damping", "-", between(0, 1, false, true), "Cundall local damping coefficient (paper §4.5)", field(&SolverParams::damping)},
       {"dt_safety", "-", between(0, 1, true, false), "time step as a fraction of the smallest grain's Rayleigh time",
        field(&SolverParams::dt_safety)},
-      {"density_scale", "-", gt(0), "mass scaling factor (quasi-static speed-up; written into every output)",
+      {"density_scale", "-", capped(ge(1e-6), 1e12), "mass scaling factor (quasi-static speed-up; written into every output)",
        field(&SolverParams::density_scale)},
-      {"skin", "m", ge(0), "Verlet skin of the neighbour lists (0: 0.2 x the smallest radius)", field(&SolverParams::skin)},
+      {"skin", "m", capped(ge(0), 0.1), "Verlet skin of the neighbour lists (0: 0.2 x the smallest radius)", field(&SolverParams::skin)},
       {"servo_alpha", "-", gt(0), "servo relaxation factor (PFC)", field(&SolverParams::servo_alpha)},
       {"servo_max_rate", "1/s", gt(0), "cap of the servo wall speed, as a strain rate", field(&SolverParams::servo_max_rate)},
       {"sort_interval", "builds", ge(0), "spatial sort every N neighbour builds (speed only; 0 = off)",
@@ -100,7 +100,7 @@ Section<SolverParams> contact() {
 Section<ConfinementSpec> confinement() {
   Section<ConfinementSpec> s{"confinement", "isotropic confinement of a generated specimen"};
   s.rows = {
-      {"pressure", "Pa", gt(0), "isotropic confinement", field(&ConfinementSpec::pressure), {}, kPressure},
+      {"pressure", "Pa", capped(gt(0), 1e11), "isotropic confinement", field(&ConfinementSpec::pressure), {}, kPressure},
       {"friction", "-", ge(0), "grain friction while compacting (0: a dense specimen)", field(&ConfinementSpec::friction)},
       {"max_steps", "steps", ge(1), "limit of each stage", field(&ConfinementSpec::max_steps)},
       {"max_rate", "1/s", gt(0), "servo speed cap while compacting", field(&ConfinementSpec::max_rate)},
@@ -123,8 +123,8 @@ Section<CrushingSpec> crushing() {
   s.rows = {
       {"enabled", "", any(), "grains break (false: the section is read but off)", field(&CrushingSpec::enabled), {}, {}, false, false,
        "true"},
-      {"sigma_lim0", "Pa", gt(0), "mean strength at d0 (eq 2)", prm(&CrushParams::sigma_lim0), {}, kStrength},
-      {"d0", "m", gt(0), "reference diameter of eq 2", prm(&CrushParams::d0), {}, kLength},
+      {"sigma_lim0", "Pa", capped(gt(0), 1e12), "mean strength at d0 (eq 2)", prm(&CrushParams::sigma_lim0), {}, kStrength},
+      {"d0", "m", capped(gt(0), 1), "reference diameter of eq 2", prm(&CrushParams::d0), {}, kLength},
       {"m", "-", gt(0), "size-effect modulus of eq 2", prm(&CrushParams::m)},
       {"var", "-", ge(0), "coefficient of variation of the strength draws", prm(&CrushParams::var)},
       {"truncation", "-", ge(0), "strength draws within +-truncation standard deviations (0: only positive draws)",
@@ -155,7 +155,7 @@ Section<CrushingSpec> crushing() {
 Section<OedometerSpec> oedometer() {
   Section<OedometerSpec> s{"oedometer", "paper Fig. 5b: lateral walls fixed, sigma_z loaded to each point"};
   s.rows = {
-      {"points", "Pa", gt(0), "sigma_z of the points A, B, ... (paper: 31.5e6, 50e6, 31.5e6 = A, B, C)",
+      {"points", "Pa", capped(gt(0), 1e11), "sigma_z of the points A, B, ... (paper: 31.5e6, 50e6, 31.5e6 = A, B, C)",
        field(&OedometerSpec::points)},
       {"rate", "1/s", gt(0), "axial strain rate of the legs", field(&OedometerSpec::rate)},
       {"hold_ufr", "-", gt(0), "each point is held to this unbalanced-force ratio ...", field(&OedometerSpec::hold_ufr)},
@@ -180,7 +180,7 @@ Section<OedometerSpec> oedometer() {
 Section<EnvelopeSpec> envelope() {
   Section<EnvelopeSpec> s{"envelope", "a response envelope (paper §3.1): regular directions + extra ones"};
   s.rows = {
-      {"directions", "", ge(1), "regular directions over 360 deg", field(&EnvelopeSpec::directions)},
+      {"directions", "", capped(ge(1), 3600), "regular directions over 360 deg (the cap: 0.1 deg apart)", field(&EnvelopeSpec::directions)},
       {"first_deg", "deg", any(), "the first regular direction", field(&EnvelopeSpec::first_deg)},
       {"extra_deg", "deg", any(), "further directions (125.26 = DC: dsz = -2 dsx, where plastic strains peak)",
        field(&EnvelopeSpec::extra_deg), {}, {}, true},
