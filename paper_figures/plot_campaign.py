@@ -1,7 +1,7 @@
 #!/usr/bin/python3
 """Paper Fig. 17-like grid: the response envelopes (elastic, elasto-plastic, elasto-plastic-crushable) and the
 plastic-uncrushable / plastic-crushing increments of every table of a campaign, one panel per table.
-Reads crushprobe_campaign's gathered tables, output/tables/<state>__<study>.csv (probes/campaign.cpp
+Reads the gathered tables of crushprobe campaign, output/tables/<state>__<study>.csv (probes/campaign.cpp
 campaign_table: alpha_sigma_deg, de_r_<model>, de_z_<model>, de_r_pu, de_z_pu, de_r_pc, de_z_pc, ...).
 Panels follow the order given (a folder: its *.csv in natural name order), --cols per row (paper: 3 I_G levels per
 radial path, rows eta = 0, 0.3, 0.75, 1). --same-scale gives every panel the largest panel's limits.
