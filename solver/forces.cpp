@@ -13,6 +13,15 @@ namespace cp {
 
 static inline double sgn(double v) { return (v > 0) - (v < 0); }
 
+// Cundall local non-viscous damping, per degree of freedom: F_d = -delta |F| sign(v) (Cundall 1987), with the
+// half-step velocities (PFC centred differences) or, at a LAMMPS start, the full-step ones.
+static inline void cundall_damping(Vec3& F, Vec3& T, const Vec3& v, const Vec3& w, double delta) {
+  for (int c = 0; c < 3; ++c) {
+    F[c] -= delta * std::abs(F[c]) * sgn(v[c]);
+    T[c] -= delta * std::abs(T[c]) * sgn(w[c]);
+  }
+}
+
 void Simulation::forces_and_integrate(bool integrate, bool update_history) {
   if (need_rebuild_ || pstart_.size() != p.size() + 1) build_neighbours();
   const size_t n = p.size(), nw = wk_.size();
@@ -131,13 +140,7 @@ void Simulation::forces_and_integrate(bool integrate, bool update_history) {
       p.f[k] = F;
       p.t[k] = T;
       if (!integrate) continue;
-      // Cundall local non-viscous damping, per degree of freedom: F_d = -delta |F| sign(v) (Cundall 1987),
-      // using the half-step velocity (PFC centred-difference scheme).
-      if (delta != 0)
-        for (int c = 0; c < 3; ++c) {
-          F[c] -= delta * std::abs(F[c]) * sgn(p.v[k][c]);
-          T[c] -= delta * std::abs(T[c]) * sgn(p.w[k][c]);
-        }
+      if (delta != 0) cundall_damping(F, T, p.v[k], p.w[k], delta);
       p.v[k] += (h / mass_[k]) * F;
       p.w[k] += (h / inertia_[k]) * T;
       p.x[k] += h * p.v[k];
@@ -171,11 +174,7 @@ void Simulation::advance() {
 #pragma omp parallel for schedule(static) reduction(max : maxd2)
   for (size_t k = 0; k < n; ++k) {
     Vec3 F = p.f[k], T = p.t[k];
-    if (delta != 0)
-      for (int c = 0; c < 3; ++c) {
-        F[c] -= delta * std::abs(F[c]) * sgn(p.v[k][c]);
-        T[c] -= delta * std::abs(T[c]) * sgn(p.w[k][c]);
-      }
+    if (delta != 0) cundall_damping(F, T, p.v[k], p.w[k], delta);
     p.v[k] += (h / mass_[k]) * F;
     p.w[k] += (h / inertia_[k]) * T;
     p.x[k] += h * p.v[k];
@@ -217,11 +216,7 @@ void Simulation::start_from_full_step() {
   const double hh = 0.5 * dt, delta = prm.damping;
   for (size_t k = 0; k < n; ++k) {
     Vec3 F = p.f[k], T = p.t[k];
-    if (delta != 0)  // Cundall damping with the signs of the full-step velocities (LAMMPS: fix external at setup)
-      for (int c = 0; c < 3; ++c) {
-        F[c] -= delta * std::abs(F[c]) * sgn(p.v[k][c]);
-        T[c] -= delta * std::abs(T[c]) * sgn(p.w[k][c]);
-      }
+    if (delta != 0) cundall_damping(F, T, p.v[k], p.w[k], delta);  // full-step signs (LAMMPS: fix external at setup)
     p.v[k] += (hh / mass_[k]) * F;
     p.w[k] += (hh / inertia_[k]) * T;
   }

@@ -106,6 +106,7 @@ class CrushModel : public StepHook {
 
  private:
   struct Candidate { uint64_t id; size_t index; double force, limit; };
+  // Logs the events and makes the fragments; the particle set changes through Simulation::replace_particles.
   void apply(Simulation& sim, std::vector<Candidate> c);
 
   CrushParams prm_;
