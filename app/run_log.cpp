@@ -16,6 +16,7 @@
 
 #include "solver/simulation.hpp"
 #include "solver/types.hpp"
+#include "solver/version.hpp"
 
 namespace cp {
 
@@ -108,7 +109,7 @@ void log_banner(const std::string& command_line, const std::string& job_file, in
   std::strftime(date, sizeof date, "%Y-%m-%dT%H:%M:%SZ", std::gmtime(&t));
   Simulation probe;
   auto& l = logger();
-  l.info("crushprobe {}, {} on {}", CRUSHPROBE_VERSION, date, host);
+  l.info("crushprobe {}, {} on {}", version_string(), date, host);
   l.info("CPU {}, {} hardware threads; {} thread(s); pair kernel {}", cpu_model(), std::thread::hardware_concurrency(), threads,
          to_string(probe.kernel_isa()));
   l.info("command: {}", command_line);

@@ -7,6 +7,7 @@
 
 #include "probes/columns.hpp"
 #include "solver/io/io_util.hpp"
+#include "solver/version.hpp"
 
 namespace cp {
 
@@ -40,7 +41,7 @@ void ResultsTable::write(const std::string& stem) const {
   std::map<std::string, std::string> meta = attrs;
   meta["format"] = "crushprobe-table";
   meta["format_version"] = "2";
-  meta["crushprobe_version"] = CRUSHPROBE_VERSION;
+  meta["crushprobe_version"] = version_string();
   // CSV: one header line, no comments (numpy genfromtxt(names=True) and pandas read_csv with default options).
   std::string csv;
   for (size_t c = 0; c < names.size(); ++c) csv += (c ? "," : "") + names[c];

@@ -14,6 +14,7 @@
 #include <unordered_map>
 
 #include "solver/io/io_util.hpp"
+#include "solver/version.hpp"
 
 namespace cp {
 
@@ -61,7 +62,7 @@ void write_lammps_data(const Simulation& sim, const std::string& path) {
   fmt::memory_buffer b;
   auto out = std::back_inserter(b);
   fmt::format_to(out, "LAMMPS data file (crushprobe {}, step {}, units si, atom_style sphere, density_scale {:.17g})\n\n",
-                 CRUSHPROBE_VERSION, sim.step_count, sim.prm.density_scale);
+                 version_string(), sim.step_count, sim.prm.density_scale);
   fmt::format_to(out, "{} atoms\n{} atom types\n\n", p.size(), sim.materials.size());
   for (int a = 0; a < 3; ++a)
     fmt::format_to(out, "{:.17g} {:.17g} {}lo {}hi\n", sim.wall_pos[2 * a], sim.wall_pos[2 * a + 1], "xyz"[a], "xyz"[a]);

@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include "solver/io/io_util.hpp"
+#include "solver/version.hpp"
 
 namespace cp {
 
@@ -67,7 +68,7 @@ struct VtuPiece {
 constexpr uint8_t kVertex = 1, kLine = 3, kQuad = 9;
 
 std::string header(const Simulation& sim, const char* what) {
-  return fmt::format("crushprobe {} {}: step {} time {:.17g} s density_scale {:.17g}", CRUSHPROBE_VERSION, what, sim.step_count,
+  return fmt::format("crushprobe {} {}: step {} time {:.17g} s density_scale {:.17g}", version_string(), what, sim.step_count,
                      sim.time, sim.prm.density_scale);
 }
 
@@ -143,7 +144,7 @@ void write_vtu_walls(const Simulation& sim, const std::string& path) {
 
 void write_vtu_events(const std::vector<CrushEvent>& events, const std::string& path) {
   VtuPiece v;
-  v.comment = fmt::format("crushprobe {} crushing events (mother centres, in breakage order)", CRUSHPROBE_VERSION);
+  v.comment = fmt::format("crushprobe {} crushing events (mother centres, in breakage order)", version_string());
   std::vector<double> order, id, gen, r, f, lim, step;
   for (size_t k = 0; k < events.size(); ++k) {
     const CrushEvent& e = events[k];
