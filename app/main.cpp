@@ -2,6 +2,7 @@
 // (Ciantia, Arroyo, Calvetti & Gens, IJNAG 2016). Subcommands: run, campaign, calibrate, proximity, table2, bench,
 // default-config, keys. Exit codes: 0 done, 2 bad input (one line naming the file and key, or the option),
 // 3 a run stopped with a diagnosis, 1 an internal error.
+#include <cstdlib>
 #include <CLI/CLI.hpp>
 #include <fmt/core.h>
 
@@ -25,6 +26,9 @@ void print_warnings(const std::vector<std::string>& w) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  // hwloc (inside Open MPI) prints "failed to find sysfs cpu topology" lines where /sys is absent (containers,
+  // chroots): keep an error to crushprobe's one line unless the user asked for hwloc's messages.
+  setenv("HWLOC_HIDE_ERRORS", "2", 0);
   CLI::App app{"crushprobe: incremental stress-strain response of crushable granular soils by DEM"};
   app.require_subcommand(1);
   app.set_version_flag("--version", std::string("crushprobe ") + cp::version_string());
