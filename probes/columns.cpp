@@ -62,11 +62,11 @@ const std::vector<ColumnInfo>& column_dictionary() {
       {"radius", "m", false, "grain radius"},
       {"force", "N", false, "the contact force that broke the grain (paper eq. 5)"},
       {"limit_force", "N", false, "the grain's limit force at that contact (paper eqs 1, 6-7)"},
-      {"mass_lost", "kg", false, "solid mass removed by the split (the 1 -> 14 pattern keeps 10.6 % less than the mother)"},
+      {"mass_lost", "kg", false, "solid mass removed by the split (the mother's mass minus its fragments')"},
       {"order", "1", true, "breakage order within its probe (1 = first)"},
       {"model", "1", true, "probe model: 0 reference, 1 non-crushable, 2 elastic"},
-      {"d", "-", false, "proximity: proportional increase of all contact forces that breaks the grain, 1/max_c(F_c/F_lim,c) - 1; "
-                        "in gsd tables the sieve size [m]"},
+      {"d", "-", false, "proximity: proportional increase of all contact forces that breaks the grain, 1/max_c(F_c/F_lim,c) - 1 "
+                        "(gsd tables: the sieve size in m, stated in their own metadata)"},
       {"ratio", "-", false, "max over the grain's contacts of F_c / F_lim,c (paper eqs 1, 5-7)"},
       // gsd_*.csv
       {"passing", "-", false, "mass fraction finer than d: retained grains plus the lost mass on its fractal complement"},

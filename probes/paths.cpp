@@ -80,6 +80,7 @@ void write_gsd(const Simulation& sim, double lost_mass, const GradingParams& gp,
   }
   ResultsTable t;
   t.add("d", d), t.add("passing", pass), t.add("passing_retained", ret), t.add("passing_limit", lim);
+  t.meaning["d"] = {"m", "sieve size"};
   t.attrs["units"] = "d [m]; passing fractions by mass [-]";
   t.attrs["fractal_D"] = fmt::format("{}", gp.fractal_D);
   t.attrs["lost_mass_fraction"] = fmt::format("{}", lost_mass / (c.retained_mass + lost_mass));

@@ -29,6 +29,7 @@ void ResultsTable::write(const std::string& stem) const {
     auto c = find_column(n);
     // A programming error, not bad input: every column must be in probes/columns.cpp (and so in docs/outputs.md).
     if (!c) throw std::logic_error("results table " + stem + ": column '" + n + "' is not in the column dictionary");
+    if (auto m = meaning.find(n); m != meaning.end()) c->unit = m->second.first, c->description = m->second.second;
     info.push_back(*c);
   }
   const size_t rows = cols.empty() ? 0 : cols[0].size();

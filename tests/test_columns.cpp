@@ -57,12 +57,14 @@ TEST(Columns, WrittenTableIsSelfDescribing) {
   t.add("alpha_sigma_deg", {0.0, 22.5});
   t.add("dsigma_z", {3.15e5, NAN});
   t.add("events_ref", {0, 12});
+  t.add("d", {1e-4, 2e-4});
+  t.meaning["d"] = {"m", "sieve size"};  // a table-specific meaning replaces the dictionary's
   t.attrs["note"] = "a \"quoted\" value";
   const std::string stem = (dir / "env").string();
   t.write(stem);
   const std::string csv = slurp(stem + ".csv");
-  EXPECT_EQ(csv.substr(0, csv.find('\n')), "alpha_sigma_deg,dsigma_z,events_ref");
-  EXPECT_NE(csv.find("22.5,nan,12\n"), std::string::npos) << csv;
+  EXPECT_EQ(csv.substr(0, csv.find('\n')), "alpha_sigma_deg,dsigma_z,events_ref,d");
+  EXPECT_NE(csv.find("22.5,nan,12,0.00020000000000000001\n"), std::string::npos) << csv;
   hid_t f = H5Fopen((stem + ".h5").c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
   ASSERT_GE(f, 0);
   hid_t ds = H5Dopen2(f, "events_ref", H5P_DEFAULT);
@@ -74,9 +76,9 @@ TEST(Columns, WrittenTableIsSelfDescribing) {
   const std::string py = std::string("import sys; sys.path.insert(0, '") + CRUSHPROBE_SOURCE_DIR + "/paper_figures'); "
                          "import numpy as np, pandas as pd, crushprobe_io as c; s = '" + stem + "'; "
                          "a = np.genfromtxt(s + '.csv', delimiter=',', names=True); assert a['events_ref'][1] == 12; "
-                         "d = pd.read_csv(s + '.csv'); assert list(d.columns) == ['alpha_sigma_deg', 'dsigma_z', 'events_ref']; "
+                         "d = pd.read_csv(s + '.csv'); assert list(d.columns) == ['alpha_sigma_deg', 'dsigma_z', 'events_ref', 'd']; "
                          "assert np.isnan(d['dsigma_z'][1]); t = c.read_table(s); "
-                         "assert t.attrs['units']['dsigma_z'] == 'Pa', t.attrs; "
+                         "assert t.attrs['units']['dsigma_z'] == 'Pa', t.attrs; assert t.attrs['units']['d'] == 'm'; "
                          "assert t.attrs['attributes']['note'] == 'a \"quoted\" value'; "
                          "assert t.attrs['attributes']['format_version'] == '2'; print('python ok')";
   std::ofstream(dir / "check.py") << py << "\n";
