@@ -1,4 +1,5 @@
 #include "app/jobs.hpp"
+#include "app/output_folder.hpp"
 #include "app/run_log.hpp"
 
 #include <fmt/core.h>
@@ -6,12 +7,14 @@
 #include <algorithm>
 #include <chrono>
 #include <filesystem>
+#include <fstream>
 #include <set>
 #include <sstream>
 
 #include "solver/io/checkpoint.hpp"
 #include "solver/io/frames.hpp"
 #include "solver/io/history.hpp"
+#include "solver/io/io_util.hpp"
 #include "solver/io/lammps_io.hpp"
 #include "probes/envelope.hpp"
 #include "probes/paths.hpp"
@@ -21,6 +24,9 @@
 namespace cp {
 
 namespace {
+// A run job keeps the last state that passed the guards at most this many steps old (a copy of the state:
+// about 0.1 % of the stepping time on the small specimen).
+constexpr uint64_t kGuardSnapshotSteps = 5000;
 double now_s() {
   return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
 }
@@ -61,7 +67,9 @@ std::string specimen_label(const JobConfig& c, uint64_t n0) {
 }
 
 Simulation generated_specimen(const JobConfig& c) {
-  return c.about("specimen.preset", [&] { return generated_specimen(c.specimen, c.material, c.walls, c.solver); });
+  Simulation sim = c.about("specimen.preset", [&] { return generated_specimen(c.specimen, c.material, c.walls, c.solver); });
+  sim.guard.snapshot_steps = kGuardSnapshotSteps;
+  return sim;
 }
 
 FileSettings file_settings(const JobConfig& c) {
@@ -170,28 +178,122 @@ static int run_triaxial_job(const JobConfig& c) {
   return 0;
 }
 
-int run_job(const JobConfig& c) {
-  namespace fs = std::filesystem;
-  EnvelopeSpec es = c.envelope;
+namespace {
+// Resume phases (issue 15): <output>/resume/phase names the last phase whose state and outputs are complete:
+// "prepared" (resume/prepared.h5 and history.csv: the confined or handed-over specimen) or "initial"
+// (initial.h5 and every output written before the probes). A resumed run continues from there; the runs are
+// deterministic, so it writes the same bytes an uninterrupted run would.
+std::string read_phase(const std::string& dir) {
+  std::ifstream in(dir + "/resume/phase");
+  std::string p;
+  in >> p;
+  return p;
+}
+void write_phase(const std::string& dir, const std::string& phase) {
+  std::filesystem::create_directories(dir + "/resume");
+  io::write_text_atomic(dir + "/resume/phase", phase + "\n", "resume phase");
+}
+std::string handover_of(const std::string& checkpoint) {
+  const auto prov = read_checkpoint_provenance(checkpoint);
+  return prov.count("state_handover") ? prov.at("state_handover") : "";
+}
+
+int run_job_phases(const JobConfig& c, Simulation& sim, HistoryWriter& hist, std::string& handover, const std::string& phase,
+                   double t0);
+}  // namespace
+
+int run_job(const JobConfig& c, bool resume) {
   const double t0 = now_s();
   HistoryWriter hist(c.output + "/history", c.solver.density_scale);
   std::string handover;
   Simulation sim;
+  int resumed = 0;
+  std::string phase;
+  if (resume) {
+    const std::string st = manifest_status(c.output);
+    manifest_config(c.output, &resumed);
+    ++resumed;
+    if (st == "complete") {
+      fmt::print("{}: the run is complete; nothing to resume\n", c.output);
+      return 0;
+    }
+    phase = read_phase(c.output);
+  }
   // A state read from a checkpoint is handed over before anything is written (its errors are bad input).
-  if (!c.checkpoint.empty()) sim = prepare_specimen(c, &hist, &handover);
-  std::error_code ec;
-  fs::create_directories(c.output, ec);
-  if (ec) c.fail("job.output", "cannot create directory '" + c.output + "'");
+  if (!c.checkpoint.empty() && phase.empty()) sim = prepare_specimen(c, &hist, &handover);
+  OutputFolder folder(c.output);  // the lock: a second writer is refused here
+  folder.start(command_line(), c.source, c.kind, c.raw, resumed);
+  if (!resume) std::filesystem::remove_all(c.output + "/resume");
   const RunLog log(c.output);  // everything printed from here on is also in <output>/log.crushprobe
-  log_banner("crushprobe run " + c.source, c.source, c.threads);
-  if (c.kind == "triaxial") return run_triaxial_job(c);
-  if (c.checkpoint.empty()) sim = prepare_specimen(c, &hist, &handover);
+  log_banner(command_line(), c.source, c.threads);
+  if (const int n = folder.remove_stale_temporaries()) fmt::print(stderr, "[output] removed {} temporaries of a killed run\n", n);
+  if (resume) fmt::print(stderr, "[resume] {} (resume {} of this folder)\n", phase.empty() ? "from the start" : "from phase " + phase, resumed);
+  OutputFolder& out = folder;
+  try {
+    const int rc = c.kind == "triaxial" ? run_triaxial_job(c) : run_job_phases(c, sim, hist, handover, phase, t0);
+    if (rc == 0) std::filesystem::remove_all(c.output + "/resume");
+    out.finish(rc == 0 ? "complete" : "failed", rc == 0 ? "" : "the run stopped early (see log.crushprobe)");
+    return rc;
+  } catch (RunFault& f) {
+    std::string msg = f.what();
+    if (f.last_good) {
+      std::vector<std::pair<std::string, std::vector<double>>> extra;
+      if (!f.last_good_hook.empty()) extra.push_back({"crushing", f.last_good_hook});
+      auto prov = provenance(c, handover);
+      prov["fault"] = msg;
+      write_checkpoint(*f.last_good, c.output + "/last_good.h5", prov, extra);
+      msg += fmt::format("; last good state (step {}) in {}/last_good.h5", f.last_good->step_count, c.output);
+    }
+    out.finish("failed", msg);
+    fmt::print(stderr, "crushprobe: run stopped: {}; outputs in {} marked failed (run.json)\n", msg, c.output);
+    return 3;
+  } catch (const Interrupted& e) {
+    const std::string how = "crushprobe run --resume " + c.output;
+    const std::string from = read_phase(c.output);
+    out.finish("incomplete", e.what(), how);
+    fmt::print(stderr, "crushprobe: {}; outputs in {} marked incomplete; resume with: {} (continues from {})\n", e.what(), c.output,
+               how, from.empty() ? "the start" : "phase " + from);
+    return 128 + e.signal;
+  } catch (const std::exception& e) {
+    out.finish("failed", e.what());
+    throw;
+  }
+}
+
+namespace {
+int run_job_phases(const JobConfig& c, Simulation& sim, HistoryWriter& hist, std::string& handover, const std::string& phase,
+                   double t0) {
+  namespace fs = std::filesystem;
+  EnvelopeSpec es = c.envelope;
+  const bool from_initial = phase == "initial" && c.kind == "envelope";
+  if (from_initial) {
+    read_checkpoint(sim, c.output + "/initial.h5");
+    sim.init();
+    handover = handover_of(c.output + "/initial.h5");
+    hist.load_csv();
+  } else if (phase == "prepared") {
+    read_checkpoint(sim, c.output + "/resume/prepared.h5");
+    sim.init();
+    handover = handover_of(c.output + "/resume/prepared.h5");
+    hist.load_csv();
+  } else {
+    if (c.checkpoint.empty()) sim = prepare_specimen(c, &hist, &handover);
+    if (c.kind != "prepare") {
+      hist.write();
+      fs::create_directories(c.output + "/resume");
+      write_checkpoint(sim, c.output + "/resume/prepared.h5", provenance(c, handover));
+      write_phase(c.output, "prepared");
+    }
+  }
+  // Keep a copy of the last state that passed the guards (written as last_good.h5 on a fault).
+  sim.guard.snapshot_steps = kGuardSnapshotSteps;
   std::unique_ptr<CrushModel> crush;
   if (c.crushing.enabled) {
     crush = std::make_unique<CrushModel>(c.crushing.params);
-    if (!c.checkpoint.empty()) {
+    const std::string from = from_initial ? c.output + "/initial.h5" : c.checkpoint;
+    if (!from.empty()) {
       try {
-        crush->restore(read_checkpoint_extra(c.checkpoint, "crushing"));
+        crush->restore(read_checkpoint_extra(from, "crushing"));
       } catch (const InputError&) {
         // a checkpoint of an uncrushed specimen: counters start at zero
       }
@@ -216,7 +318,7 @@ int run_job(const JobConfig& c) {
     fmt::print("wrote {}/confined.h5, confined.data, confined.dump, history.csv, history.h5\n", c.output);
     return 0;
   }
-  if (c.kind == "oedometer" || (c.kind == "envelope" && c.oedometer)) {
+  if (!from_initial && (c.kind == "oedometer" || (c.kind == "envelope" && c.oedometer))) {
     OedometerSpec o = c.oedo;
     if (c.kind == "envelope") {  // the path up to the probed point only
       const size_t k = std::find(o.names.begin(), o.names.end(), o.probe_at) - o.names.begin();
@@ -267,11 +369,12 @@ int run_job(const JobConfig& c) {
     }
   }
   // envelope
-  hist.write();
-  {
+  if (!from_initial) {
+    hist.write();
     std::vector<std::pair<std::string, std::vector<double>>> extra;
     if (crush) extra.push_back({"crushing", crush->save()});
     write_checkpoint(sim, c.output + "/initial.h5", provenance(c, handover), extra);
+    write_phase(c.output, "initial");
   }
   sim.prm.threads = 1;
   const double tp = now_s();
@@ -361,6 +464,8 @@ int run_job(const JobConfig& c) {
   fmt::print("wrote {}/envelope.csv, envelope.h5, envelope_summary.csv, initial.h5, history.csv\n", c.output);
   return 0;
 }
+
+}  // namespace
 
 int run_table2(const std::vector<std::string>& checkpoints) {
   std::vector<std::string> rows;  // every checkpoint is read before anything is printed

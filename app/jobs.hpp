@@ -27,7 +27,10 @@ FileSettings file_settings(const JobConfig& c);
 // settings, "; "-separated, in *handover); returns the simulation.
 Simulation prepare_specimen(const JobConfig& c, class HistoryWriter* hist, std::string* handover = nullptr);
 
-int run_job(const JobConfig& c);
+// Runs a job into c.output (locked, with a run.json manifest, app/output_folder.hpp). Exit codes: 0, 3 (a run-time
+// fault: a blow-up, or a path stopped by an avalanche), 128 + signal (interrupted; resumable). resume: continue
+// the run in c.output from its last completed phase.
+int run_job(const JobConfig& c, bool resume = false);
 // The Table-2 row label: the preset, or for a job started from a checkpoint the preset whose N0 it has.
 std::string specimen_label(const JobConfig& c, uint64_t n0);
 int run_calibrate(const JobConfig& c);

@@ -13,6 +13,8 @@
 #include "app/campaign_file.hpp"
 #include "app/jobs.hpp"
 #include "app/keys.hpp"
+#include "app/output_folder.hpp"
+#include "solver/guards.hpp"
 #include "solver/version.hpp"
 
 namespace {
@@ -40,6 +42,10 @@ int main(int argc, char** argv) {
   run->add_option("file", file, "job file (.toml)");
   auto* run_threads = run->add_option("-t,--threads", threads, "override [job].threads (>= 1)");
   auto* run_output = run->add_option("-o,--output", output, "override [job].output");
+  std::string resume_dir;
+  auto* run_resume = run->add_option("--resume", resume_dir,
+                                     "continue the run job in this output folder (its job.toml) from its last completed phase");
+  run_resume->excludes(run_output);
 
   std::string kind = "job";
   auto* defcfg = app.add_subcommand("default-config", "print a file with every key, its default and unit (the default job)");
@@ -80,6 +86,8 @@ int main(int argc, char** argv) {
   auto* camp_max = camp->add_option("--max-tasks", max_tasks, "stop after computing this many tasks on this rank; rerun to resume");
   camp->add_flag("--no-gather", no_gather, "do not build the tables at the end");
 
+  cp::set_command_line(argc, argv);
+  cp::install_interrupt_handlers();  // SIGINT/SIGTERM: the step finishes, outputs are marked, exit 128 + signal
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -129,6 +137,16 @@ int main(int argc, char** argv) {
     }
     require(!run_threads->count() || threads >= 1, "--threads", fmt::format("must be >= 1 (got {})", threads));
     require(!run_output->count() || !output.empty(), "--output", "must not be empty");
+    if (run_resume->count()) {
+      require(file.empty(), "--resume", "takes the job from the folder's job.toml; give no job file");
+      require(!resume_dir.empty(), "--resume", "must not be empty");
+      // Parsed under its original name: every output records the same job source as an uninterrupted run.
+      cp::JobConfig c = cp::parse_job_file(cp::manifest_config(resume_dir), cp::manifest_job_file(resume_dir));
+      print_warnings(c.warnings);
+      if (run_threads->count()) c.threads = c.solver.threads = c.envelope.threads = threads;
+      c.output = resume_dir;
+      return cp::run_job(c, true);
+    }
     cp::JobConfig c = file.empty() ? cp::parse_job_file(cp::default_config_text(), "<embedded default>") : cp::load_job_file(file);
     print_warnings(c.warnings);
     if (run_threads->count()) c.threads = c.solver.threads = c.envelope.threads = threads;
@@ -137,6 +155,12 @@ int main(int argc, char** argv) {
   } catch (const cp::InputError& e) {
     fmt::print(stderr, "crushprobe: error: {}\n", e.what());
     return 2;
+  } catch (const cp::RunFault& e) {
+    fmt::print(stderr, "crushprobe: run stopped: {}\n", e.what());
+    return 3;
+  } catch (const cp::Interrupted& e) {
+    fmt::print(stderr, "crushprobe: {}; rerun the same command to resume\n", e.what());
+    return 128 + e.signal;
   } catch (const std::exception& e) {
     fmt::print(stderr, "crushprobe: internal error: {}\n", e.what());
     return 1;

@@ -232,11 +232,18 @@ CampaignRunStats run_campaign(const Campaign& c, const CampaignRunOptions& o) {
   size_t done = 0;
   std::string error;
   bool bad_input = false;  // the first error's kind: bad input (exit 2) or an internal error (exit 1)
+  std::exception_ptr interrupt, fault;  // a signal (exit 128 + signal) or a run-time fault (exit 3)
 #pragma omp parallel for schedule(dynamic, 1) num_threads(threads)
   for (size_t j = 0; j < todo.size(); ++j) {
     try {
       const TaskResult r = run_task(c, *todo[j], states[todo[j]->state]);
       write_task_result(c.result_path(*todo[j]), r);
+    } catch (const Interrupted& e) {  // the finished tasks are on disk: a rerun resumes
+#pragma omp critical(campaign_error)
+      if (!interrupt) interrupt = std::current_exception();
+    } catch (const RunFault& e) {
+#pragma omp critical(campaign_error)
+      if (!fault) fault = std::make_exception_ptr(RunFault(todo[j]->key + ": " + e.what(), e.step, e.grain, e.quantity));
     } catch (const std::exception& e) {
 #pragma omp critical(campaign_error)
       if (error.empty()) {
@@ -254,6 +261,8 @@ CampaignRunStats run_campaign(const Campaign& c, const CampaignRunOptions& o) {
       }
     }
   }
+  if (interrupt) std::rethrow_exception(interrupt);
+  if (fault) std::rethrow_exception(fault);
   if (!error.empty()) {
     if (bad_input) throw InputError(c.source + ": task " + error);
     throw std::runtime_error(c.source + ": task " + error);

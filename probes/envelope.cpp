@@ -2,6 +2,8 @@
 
 #include "probes/decomposition.hpp"
 
+#include <exception>
+
 #include <gsl/gsl_blas.h>
 #include <gsl/gsl_multifit_nlinear.h>
 
@@ -127,12 +129,26 @@ Envelope run_envelope(const Simulation& start, const EnvelopeSpec& spec, const C
     for (int m = 0; m < 3; ++m)
       if (on[m]) jobs.emplace_back(d, m);
   int done = 0;
+  // An exception may not leave an OpenMP region: the first (a fault, an interrupt) is kept and rethrown; the
+  // other threads stop at their next step (an interrupt) or finish their probe.
+  std::exception_ptr first_error;
 #pragma omp parallel for schedule(dynamic, 1) num_threads(spec.threads)
   for (size_t j = 0; j < jobs.size(); ++j) {
     const auto [d, m] = jobs[j];
     ProbeSpec ps = spec.probe;
     ps.alpha_deg = angles[d];
-    ProbeResult r = run_probe(start, ps, modes[m], crush);
+    ProbeResult r;
+    bool failed = false;
+#pragma omp critical(envelope_error)
+    failed = first_error != nullptr;
+    if (failed) continue;
+    try {
+      r = run_probe(start, ps, modes[m], crush);
+    } catch (...) {
+#pragma omp critical(envelope_error)
+      if (!first_error) first_error = std::current_exception();
+      continue;
+    }
 #pragma omp critical
     {
       ParallelProbe& pp = env.probes[d];
@@ -141,6 +157,7 @@ Envelope run_envelope(const Simulation& start, const EnvelopeSpec& spec, const C
       if (progress) progress(done, (int)jobs.size());
     }
   }
+  if (first_error) std::rethrow_exception(first_error);
   return env;
 }
 

@@ -11,17 +11,7 @@
 
 namespace cp {
 
-namespace {
-std::string json_string(const std::string& s) {
-  std::string o = "\"";
-  for (char c : s) {
-    if (c == '"' || c == '\\') o += '\\', o += c;
-    else if ((unsigned char)c < 0x20) o += fmt::format("\\u{:04x}", (int)(unsigned char)c);
-    else o += c;
-  }
-  return o + "\"";
-}
-}  // namespace
+using io::json_string;
 
 void ResultsTable::write(const std::string& stem) const {
   std::vector<ColumnInfo> info;
@@ -65,7 +55,7 @@ void ResultsTable::write(const std::string& stem) const {
   io::write_text_atomic(stem + ".json", js, "results table metadata");
   const std::string path = stem + ".h5", tmp = io::tmp_path(path);
   try {
-    io::H5 f(H5Fcreate(tmp.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), H5Fclose, "cannot create " + tmp);
+    io::H5 f(io::file_create(tmp), H5Fclose, "cannot create " + tmp);
     for (size_t c = 0; c < names.size(); ++c) {
       if (info[c].integer) {
         std::vector<int64_t> v(cols[c].begin(), cols[c].end());

@@ -2,7 +2,7 @@
 # Installs the Debian 12 packages crushprobe needs, only those missing (run as root; uses sudo otherwise).
 set -euo pipefail
 pkgs=(build-essential cmake pkg-config git ca-certificates
-      libeigen3-dev libhdf5-dev hdf5-tools libgsl-dev libgtest-dev libgmock-dev libbenchmark-dev
+      libeigen3-dev libhdf5-dev hdf5-tools zlib1g-dev libgsl-dev libgtest-dev libgmock-dev libbenchmark-dev
       libtomlplusplus-dev libcli11-dev libfmt-dev libspdlog-dev libopenmpi-dev openmpi-bin
       lammps liblammps-dev python3-matplotlib python3-h5py python3-numpy python3-scipy python3-meshio python3-pandas)
 missing=()

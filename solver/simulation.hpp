@@ -11,6 +11,7 @@
 
 #include "solver/contact/hertz_mindlin.hpp"
 #include "solver/contact/registry.hpp"
+#include "solver/guards.hpp"
 #include "solver/material.hpp"
 #include "solver/particles.hpp"
 #include "solver/types.hpp"
@@ -128,6 +129,8 @@ struct StepHook {
   virtual void after_step(Simulation& sim) = 0;
   // Events so far (e.g. breakages): a stage with quiet_steps waits until none has occurred for that long.
   virtual uint64_t event_count() const = 0;
+  // The hook's state as a checkpoint's extra array (the last good state of a RunFault); empty: none.
+  virtual std::vector<double> saved_state() const { return {}; }
 };
 
 // A snapshot of the macroscopic state (what the history file records).
@@ -168,6 +171,7 @@ class Simulation {
   double friction_override = -1;
   double max_rate_override = -1;
 
+  GuardLimits guard;         // run-time guards of run_stage (solver/guards.hpp); not part of the state
   StepHook* hook = nullptr;  // not owned; e.g. the crushing model (inactive unless prm.mode == Reference)
 
   uint64_t step_count = 0;

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <memory>
 #include <numeric>
 
 namespace cp {
@@ -22,7 +23,30 @@ StageResult Simulation::run_stage(const Stage& st, const std::function<void(cons
   control = st.axis;
   const uint64_t check = std::max<uint64_t>(1, st.check_interval);
   uint64_t events_seen = hook ? hook->event_count() : 0;
+  // Guards (solver/guards.hpp): the state is checked at every completion check; the last state that passed is
+  // copied at most every guard.snapshot_steps steps, so that a fault can hand it over.
+  std::shared_ptr<Simulation> good;
+  std::vector<double> good_hook;
+  uint64_t good_step = 0;
+  auto guard_check = [&](const State& s) {
+    try {
+      check_physical(*this, s);
+    } catch (RunFault& f) {
+      f.last_good = good;
+      f.last_good_hook = good_hook;
+      throw;
+    }
+    if (guard.snapshot_steps == 0 || (good && step_count < good_step + guard.snapshot_steps)) return;
+    if (!good) good = std::make_shared<Simulation>();
+    *good = *this;
+    good->hook = nullptr;
+    good->observer = nullptr;
+    good_hook = hook ? hook->saved_state() : std::vector<double>{};
+    good_step = step_count;
+  };
   for (uint64_t k = 0; k < st.max_steps; ++k) {
+    if (const int sig = interrupt_requested())
+      throw Interrupted(fmt::format("interrupted by signal {} at step {} (stage {}, step {} of it)", sig, step_count, st.name, k), sig);
     const double lam = st.ramp_steps > 0 ? std::min(1.0, double(k + 1) / double(st.ramp_steps)) : 1.0;
     for (int a = 0; a < 3; ++a)
       if (st.axis[a].mode == AxisControl::Mode::Stress) control[a].target = start[a] + lam * (st.axis[a].target - start[a]);
@@ -40,7 +64,9 @@ StageResult Simulation::run_stage(const Stage& st, const std::function<void(cons
         r.converged = true;
         r.reason = "stop stress reached";
         r.stop_value = sv;
-        if (on_check) on_check(*this, measure());
+        const State m = measure();
+        guard_check(m);
+        if (on_check) on_check(*this, m);
         break;
       }
       if (st.stop_band > 0 && st.axis[st.stop_axis].mode == AxisControl::Mode::Strain)
@@ -53,6 +79,7 @@ StageResult Simulation::run_stage(const Stage& st, const std::function<void(cons
       break;
     }
     const State s = measure();
+    guard_check(s);
     if (on_check) on_check(*this, s);
     if (hook && hook->event_count() != events_seen) {
       events_seen = hook->event_count();

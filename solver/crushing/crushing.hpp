@@ -85,6 +85,7 @@ class CrushModel : public StepHook {
   struct Worst { double ratio = 0, force = 0, limit = 0; };
   std::vector<Worst> worst_contacts(const Simulation& sim, bool only_failing) const;
   uint64_t event_count() const override { return total_events_; }
+  std::vector<double> saved_state() const override { return save(); }
   // Break the grains with these ids now, whatever their strength (the "pure crushing" probe, paper §4.3).
   // Unknown ids are ignored. Returns the number broken.
   size_t break_grains(Simulation& sim, const std::vector<uint64_t>& ids);

@@ -1,6 +1,7 @@
 #include "solver/io/checkpoint.hpp"
 
 #include <algorithm>
+#include <numeric>
 #include <ctime>
 #include <unordered_map>
 
@@ -16,7 +17,7 @@ namespace {
 using io::H5;
 
 // Layout (all doubles IEEE 64-bit LE; counters uint64; indices int32):
-//   /            attrs format, format_version, crushprobe_version, date, command, density_scale
+//   /            attrs format, format_version, crushprobe_version, command, density_scale (no date, no object times)
 //   /provenance  attrs: the caller's entries
 //   /particles   id, x(n,3), v, w, f, t, r, mat, strength, gen; rho (per-grain densities, only if any is set)
 //   /materials   name, G, nu, mu, density;  attrs of /wall_material: G, nu, mu
@@ -48,15 +49,6 @@ AxisControl::Mode axis_mode_from(const std::string& s) {
   throw std::runtime_error("unknown control mode '" + s + "'");
 }
 
-std::string utc_now() {
-  const std::time_t t = std::time(nullptr);
-  std::tm tm{};
-  gmtime_r(&t, &tm);
-  char buf[32];
-  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", &tm);
-  return buf;
-}
-
 template <size_t N> void write_fixed(hid_t loc, const std::string& name, const std::array<double, N>& a) {
   io::write_array(loc, name, a.data(), N);
 }
@@ -71,7 +63,6 @@ void write_all(hid_t f, const Simulation& sim, const std::map<std::string, std::
   io::set_attr(f, "format", kFormat);
   io::set_attr(f, "format_version", kFormatVersion);
   io::set_attr(f, "crushprobe_version", version_string());
-  io::set_attr(f, "date", utc_now());
   const auto cmd = provenance.find("command");
   io::set_attr(f, "command", cmd == provenance.end() ? std::string() : cmd->second);
   // Stated at the root as well as in /solver: every output names the mass scaling it was made with.
@@ -80,8 +71,14 @@ void write_all(hid_t f, const Simulation& sim, const std::map<std::string, std::
     H5 g = io::group_create(f, "provenance");
     for (const auto& [k, v] : provenance) io::set_attr(g, k, v);
   }
+  // Particles in id order, whatever their memory order (spatial sort): a state has one file, so a resumed run
+  // writes the same bytes as an uninterrupted one (issue 15).
+  std::vector<uint32_t> order(sim.p.size());
+  std::iota(order.begin(), order.end(), 0u);
+  std::sort(order.begin(), order.end(), [&](uint32_t a, uint32_t b) { return sim.p.id[a] < sim.p.id[b]; });
   {
-    const Particles& p = sim.p;
+    Particles p = sim.p;
+    p.permute(order);
     H5 g = io::group_create(f, "particles");
     io::write_array(g, "id", p.id);
     io::write_vec3(g, "x", p.x);
@@ -193,8 +190,8 @@ void write_all(hid_t f, const Simulation& sim, const std::map<std::string, std::
     std::vector<int32_t> wall;
     std::vector<Vec3> wsh;
     for (int wl = 0; wl < 6; ++wl)
-      for (size_t k = 0; k < sim.wall_shear[wl].size() && k < sim.p.size(); ++k)
-        if (sim.wall_shear[wl][k].squaredNorm() != 0.0) {
+      for (const uint32_t k : order)
+        if (k < sim.wall_shear[wl].size() && sim.wall_shear[wl][k].squaredNorm() != 0.0) {
           wid.push_back(sim.p.id[k]);
           wall.push_back(wl);
           wsh.push_back(sim.wall_shear[wl][k]);
@@ -370,7 +367,7 @@ void write_checkpoint(const Simulation& sim, const std::string& path, const std:
   bool created = false;
   try {
     errno = 0;
-    H5 f(H5Fcreate(tmp.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), H5Fclose,
+    H5 f(io::file_create(tmp), H5Fclose,
          "cannot create " + tmp + ": " + io::errno_text(errno));
     created = true;
     write_all(f, sim, provenance, extra);
@@ -414,7 +411,9 @@ std::map<std::string, std::string> read_checkpoint_provenance(const std::string&
     H5 g = io::group_open(f, "provenance");
     hsize_t idx = 0;
     io::check(H5Aiterate2(g, H5_INDEX_NAME, H5_ITER_INC, &idx, collect_attr, &out), "cannot read provenance");
-    for (const char* k : {"crushprobe_version", "date", "command"}) out[k] = io::get_attr_string(f, k);
+    for (const char* k : {"crushprobe_version", "command"}) out[k] = io::get_attr_string(f, k);
+    // Checkpoints before issue 15 carried their date; the date of a run is now in its run.json (no times in HDF5).
+    if (H5Aexists(f, "date") > 0) out["date"] = io::get_attr_string(f, "date");
     out["density_scale"] = fmt::format("{:.17g}", io::get_attr<double>(f, "density_scale"));
     return out;
   } catch (const std::exception& e) {

@@ -29,8 +29,9 @@ void read_checkpoint(Simulation& sim, const std::string& path);
 // One named array written through `extra`; throws InputError as read_checkpoint if the file or name is missing.
 std::vector<double> read_checkpoint_extra(const std::string& path, const std::string& name);
 
-// Provenance: crushprobe_version, date (UTC, ISO 8601), command, density_scale (as %.17g), and the
-// caller's entries. Throws InputError as read_checkpoint.
+// Provenance: crushprobe_version, command, density_scale (as %.17g), date only in checkpoints written before
+// issue 15 (a run's dates are in its run.json: identical runs write identical bytes), and the caller's entries.
+// Throws InputError as read_checkpoint.
 std::map<std::string, std::string> read_checkpoint_provenance(const std::string& path);
 
 }  // namespace cp

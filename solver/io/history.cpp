@@ -3,6 +3,8 @@
 #include <fmt/format.h>
 
 #include <cstdio>
+#include <cstdlib>
+#include <iterator>
 #include <utility>
 
 #include "solver/io/io_util.hpp"
@@ -61,6 +63,53 @@ HistoryWriter::HistoryWriter(std::string stem, double density_scale) : stem_(std
 
 void HistoryWriter::add(const std::string& stage, const State& s) { rows_.push_back({stage, s}); }
 
+// The rows of a history CSV this writer wrote (a resumed run continues its history): every value was written
+// with %.17g, so strtod gives the same bits back; unquoted stage names only (the solver's own stage names).
+size_t HistoryWriter::load_csv() {
+  std::FILE* f = std::fopen(csv_path().c_str(), "rb");
+  if (!f) throw InputError(csv_path() + ": cannot resume the history: cannot open");
+  std::string text;
+  char buf[1 << 16];
+  for (size_t n; (n = std::fread(buf, 1, sizeof buf, f)) > 0;) text.append(buf, n);
+  std::fclose(f);
+  rows_.clear();
+  size_t line_no = 0, pos = 0;
+  while (pos < text.size()) {
+    const size_t end = text.find('\n', pos);
+    const std::string line = text.substr(pos, end == std::string::npos ? std::string::npos : end - pos);
+    pos = end == std::string::npos ? text.size() : end + 1;
+    if (++line_no <= 2 || line.empty()) continue;  // provenance comment, header
+    std::vector<std::string> f;
+    for (size_t a = 0;;) {
+      const size_t b = line.find(',', a);
+      f.push_back(line.substr(a, b == std::string::npos ? std::string::npos : b - a));
+      if (b == std::string::npos) break;
+      a = b + 1;
+    }
+    if (f.size() != std::size(kColumns))
+      throw InputError(fmt::format("{}: line {}: cannot resume the history: {} fields, expected {}", csv_path(), line_no, f.size(),
+                                   std::size(kColumns)));
+    HistoryRow r;
+    State& s = r.s;
+    double* real[] = {&s.time, nullptr, nullptr, &s.stress[0], &s.stress[1], &s.stress[2], &s.strain[0], &s.strain[1], &s.strain[2],
+                      &s.porosity, &s.coordination, &s.mech_coordination, &s.ufr, &s.kinetic, nullptr, nullptr, nullptr};
+    uint64_t* count[] = {nullptr, &s.step, nullptr, nullptr, nullptr, nullptr, nullptr, nullptr, nullptr, nullptr, nullptr, nullptr,
+                         nullptr, nullptr, &s.contacts, &s.sliding, &s.particles};
+    static_assert(std::size(real) == std::size(kColumns) && std::size(count) == std::size(kColumns));
+    for (size_t c = 0; c < f.size(); ++c) {
+      char* e = nullptr;
+      if (real[c]) *real[c] = std::strtod(f[c].c_str(), &e);
+      else if (count[c]) *count[c] = std::strtoull(f[c].c_str(), &e, 10);
+      else r.stage = f[c];
+      if ((real[c] || count[c]) && (e == f[c].c_str() || *e))
+        throw InputError(fmt::format("{}: line {}: cannot resume the history: column {}: '{}' is not a number", csv_path(), line_no,
+                                     kColumns[c].name, f[c]));
+    }
+    rows_.push_back(r);
+  }
+  return rows_.size();
+}
+
 void HistoryWriter::set_attribute(const std::string& key, const std::string& value) { attrs_[key] = value; }
 
 void HistoryWriter::write() const {
@@ -89,7 +138,7 @@ void HistoryWriter::write() const {
   bool created = false;
   try {
     errno = 0;
-    io::H5 f(H5Fcreate(tmp.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), H5Fclose,
+    io::H5 f(io::file_create(tmp), H5Fclose,
              "cannot create " + tmp + ": " + io::errno_text(errno));
     created = true;
     io::set_attr(f, "format", "crushprobe-history");

@@ -23,6 +23,8 @@ class HistoryWriter {
   void set_attribute(const std::string& key, const std::string& value);
   // (Re)write both files with all rows so far; throws InputError("<file>: cannot write history: ...").
   void write() const;
+  // Replace the rows by those of the CSV at csv_path() (a resumed run); returns their count. Throws InputError.
+  size_t load_csv();
   const std::vector<HistoryRow>& rows() const { return rows_; }
   std::string csv_path() const { return stem_ + ".csv"; }
   std::string h5_path() const { return stem_ + ".h5"; }

@@ -19,6 +19,19 @@
 
 namespace cp::io {
 
+// A JSON string literal (quotes, backslashes and control characters escaped).
+inline std::string json_string(const std::string& s) {
+  std::string o = "\"";
+  for (char c : s) {
+    if (c == '"' || c == '\\') o += '\\', o += c;
+    else if ((unsigned char)c < 0x20) {
+      char b[8];
+      std::snprintf(b, sizeof b, "\\u%04x", (unsigned)(unsigned char)c);
+      o += b;
+    } else o += c;
+  }
+  return o + "\"";
+}
 // The temporary sits next to the target so that rename() stays within one file system (atomic on POSIX);
 // the pid keeps two processes writing the same path from clobbering each other's temporary.
 inline std::string tmp_path(const std::string& path) { return path + ".tmp." + std::to_string(::getpid()); }
@@ -90,8 +103,21 @@ template <> struct H5Type<uint64_t> { static hid_t mem() { return H5T_NATIVE_UIN
 template <> struct H5Type<int64_t> { static hid_t mem() { return H5T_NATIVE_INT64; } static hid_t file() { return H5T_STD_I64LE; } };
 template <> struct H5Type<int32_t> { static hid_t mem() { return H5T_NATIVE_INT32; } static hid_t file() { return H5T_STD_I32LE; } };
 
+// Creation property lists without object modification times (HDF5 stores them by default): identical runs
+// write identical bytes (issue 15). cls: H5P_FILE_CREATE (the root group), H5P_GROUP_CREATE, H5P_DATASET_CREATE.
+inline H5 untimed(hid_t cls) {
+  H5 pl(H5Pcreate(cls), H5Pclose, "cannot create a property list");
+  check(H5Pset_obj_track_times(pl, 0), "cannot switch off object times");
+  return pl;
+}
+// H5Fcreate (truncating) with an untimed root group; a negative id on failure, as H5Fcreate.
+inline hid_t file_create(const std::string& path) {
+  const H5 fcpl = untimed(H5P_FILE_CREATE);
+  return H5Fcreate(path.c_str(), H5F_ACC_TRUNC, fcpl, H5P_DEFAULT);
+}
 inline H5 group_create(hid_t loc, const std::string& name) {
-  return H5(H5Gcreate2(loc, name.c_str(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose, "cannot create group " + name);
+  const H5 gcpl = untimed(H5P_GROUP_CREATE);
+  return H5(H5Gcreate2(loc, name.c_str(), H5P_DEFAULT, gcpl, H5P_DEFAULT), H5Gclose, "cannot create group " + name);
 }
 inline H5 group_open(hid_t loc, const std::string& name) {
   return H5(H5Gopen2(loc, name.c_str(), H5P_DEFAULT), H5Gclose, "missing group " + name);
@@ -102,7 +128,8 @@ inline bool exists(hid_t loc, const std::string& name) { return H5Lexists(loc, n
 template <class T> void write_array(hid_t loc, const std::string& name, const T* data, size_t rows, size_t cols = 0) {
   const hsize_t dims[2] = {rows, cols};
   H5 space(H5Screate_simple(cols ? 2 : 1, dims, nullptr), H5Sclose, "cannot create dataspace");
-  H5 ds(H5Dcreate2(loc, name.c_str(), H5Type<T>::file(), space, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Dclose,
+  const H5 dcpl = untimed(H5P_DATASET_CREATE);
+  H5 ds(H5Dcreate2(loc, name.c_str(), H5Type<T>::file(), space, H5P_DEFAULT, dcpl, H5P_DEFAULT), H5Dclose,
         "cannot create dataset " + name);
   if (rows * (cols ? cols : 1) > 0) check(H5Dwrite(ds, H5Type<T>::mem(), H5S_ALL, H5S_ALL, H5P_DEFAULT, data), "cannot write " + name);
 }
@@ -150,7 +177,8 @@ inline void write_strings(hid_t loc, const std::string& name, const std::vector<
   H5 t = string_type(len);
   const hsize_t dims[1] = {v.size()};
   H5 space(H5Screate_simple(1, dims, nullptr), H5Sclose, "cannot create dataspace");
-  H5 ds(H5Dcreate2(loc, name.c_str(), t, space, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Dclose, "cannot create dataset " + name);
+  const H5 dcpl = untimed(H5P_DATASET_CREATE);
+  H5 ds(H5Dcreate2(loc, name.c_str(), t, space, H5P_DEFAULT, dcpl, H5P_DEFAULT), H5Dclose, "cannot create dataset " + name);
   if (!v.empty()) check(H5Dwrite(ds, t, H5S_ALL, H5S_ALL, H5P_DEFAULT, buf.data()), "cannot write " + name);
 }
 inline std::vector<std::string> read_strings(hid_t loc, const std::string& name) {

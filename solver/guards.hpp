@@ -1,0 +1,61 @@
+// Run-time guards (issue 15): a state that is no longer physics stops the run with a diagnosis instead of
+// running on and writing NaN, and a signal stops it cleanly. run_stage() checks the state at every completion
+// check (check_physical) and the interrupt flag after every step; both throw, and the caller (app/jobs.cpp)
+// writes the last good state and marks the outputs.
+#pragma once
+#include <atomic>
+#include <cstdint>
+#include <memory>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace cp {
+
+class Simulation;
+struct State;
+
+struct GuardLimits {
+  bool enabled = true;
+  // Pair or wall overlap / radius of the smaller grain. Hertz theory (paper eq 3) assumes U << R; the paper's
+  // states stay below U/R* = 0.06 at 31.5 MPa (verification/REPORT.md), and U/R* grows as sigma^(2/3), so 0.5 is
+  // reached only near 1 GPa mean stress, beyond any grain's strength: past it the grains interpenetrate (collapse).
+  double max_overlap = 0.5;
+  // Wall stress above which the specimen has collapsed [Pa]: 100 GPa, the order of the grains' own modulus.
+  double max_stress = 1e11;
+  // A copy of the state is kept at a passed check at most every snapshot_steps steps, as the last good state
+  // (0: never; the solver alone does not need it, a job that writes it on a fault does).
+  uint64_t snapshot_steps = 0;
+};
+
+// A state outside physics: the step, the grain (UINT64_MAX: none) and the quantity, and, when the stage kept
+// one, the last state that passed the guards (with its hook's saved state, e.g. the crushing counters).
+struct RunFault : std::runtime_error {
+  RunFault(const std::string& what, uint64_t step_, uint64_t grain_, std::string quantity_)
+      : std::runtime_error(what), step(step_), grain(grain_), quantity(std::move(quantity_)) {}
+  uint64_t step;
+  uint64_t grain;
+  std::string quantity;
+  std::shared_ptr<const Simulation> last_good;
+  std::vector<double> last_good_hook;
+};
+
+// SIGINT / SIGTERM: the handler only sets the flag; the step in progress finishes and run_stage throws.
+struct Interrupted : std::runtime_error {
+  Interrupted(const std::string& what, int sig) : std::runtime_error(what), signal(sig) {}
+  int signal;
+};
+
+// The signal number asked for (0: none). request_interrupt is async-signal-safe (a lock-free atomic store).
+void request_interrupt(int sig);
+int interrupt_requested();
+void clear_interrupt();  // tests
+// Install the SIGINT/SIGTERM handlers (a second signal of either kind then kills at once, the default action).
+void install_interrupt_handlers();
+
+// Throws RunFault when a value is not finite (positions, velocities, spins, forces, walls, stresses), a grain
+// has left the box (its centre more than its radius beyond an acting wall), an overlap exceeds max_overlap, a
+// wall stress exceeds max_stress, the box has inverted or the porosity is outside (0, 1).
+void check_physical(const Simulation& sim, const State& s);
+
+}  // namespace cp

@@ -1,0 +1,74 @@
+#!/usr/bin/env bash
+# Interruption and resume of a run job (issue 15): a tiny crushing envelope (tests/golden/probe.toml with 2
+# directions) is killed at 5 moments of its phases (SIGTERM and SIGKILL alternately),
+# resumed with `run --resume` after each, and must end with the same bytes as an uninterrupted run in every
+# result file, CSV and HDF5 (run.json, the log and the PNGs excepted: dates, timings, matplotlib). Also: SIGTERM
+# exits 143 with one line naming the resume command and marks run.json incomplete; a second writer into a
+# locked folder is refused (exit 2, nothing changed); a folder left by SIGKILL (stale lock, temporaries) is taken
+# over. Usage: cli_resume.sh CRUSHPROBE
+set -euo pipefail
+EXE="$1"
+SRC="$(cd "$(dirname "$0")/.." && pwd)"
+T="$(mktemp -d)"
+trap 'kill $(jobs -p) 2>/dev/null || true; [ -n "${CRUSHPROBE_KEEP:-}" ] || rm -rf "$T"' EXIT
+fail() { echo "FAIL: $*" >&2; exit 1; }
+{ sed 's/^directions = 4/directions = 2/' "$SRC/tests/golden/probe.toml"; } > "$T/job.toml"
+grep -q '^directions = 2' "$T/job.toml" || fail "job edit"
+
+"$EXE" run "$T/job.toml" -o "$T/ref" > "$T/ref.out" 2> "$T/ref.err" || fail "reference run: $(tail -2 "$T/ref.err")"
+grep -q '"status": "complete"' "$T/ref/run.json" || fail "reference run.json not complete"
+[ ! -e "$T/ref/.crushprobe.lock" ] || fail "lock left after a complete run"
+[ ! -e "$T/ref/resume" ] || fail "resume/ left after a complete run"
+
+# A second writer while the first holds the folder.
+"$EXE" run "$T/job.toml" -o "$T/busy" > /dev/null 2>&1 &
+pid=$!
+for _ in $(seq 100); do [ -e "$T/busy/.crushprobe.lock" ] && break; sleep 0.1; done
+[ -e "$T/busy/.crushprobe.lock" ] || fail "no lock while running"
+before=$(ls -la "$T/busy" | md5sum)
+set +e; "$EXE" run "$T/job.toml" -o "$T/busy" > /dev/null 2> "$T/second.err"; rc=$?; set -e
+[ $rc -eq 2 ] || fail "second writer: exit $rc, expected 2"
+[ "$(wc -l < "$T/second.err")" -eq 1 ] || fail "second writer: not one line: $(cat "$T/second.err")"
+grep -q "in use by process $pid" "$T/second.err" || fail "second writer message: $(cat "$T/second.err")"
+kill -TERM $pid; wait $pid || true
+
+# Five interruptions, each at a moment the run's own progress lines announce (packing, the oedometric leg, the
+# probes of a resumed run, ...), so that every one hits a running process; then the last resume runs to the end.
+markers=("[compaction] step" "[oedometer] step" "[envelope] probes 1/" "[resume]" "[envelope] probes 2/")
+cmd=(run "$T/job.toml" -o "$T/k")
+for i in 1 2 3 4 5; do
+  "$EXE" "${cmd[@]}" > "$T/k$i.out" 2> "$T/k$i.err" &
+  pid=$!
+  m="${markers[$((i - 1))]}"
+  for _ in $(seq 3000); do grep -qF "$m" "$T/k$i.err" && break; kill -0 $pid 2>/dev/null || break; sleep 0.2; done
+  kill -0 $pid 2>/dev/null || fail "run $i ended before '$m': $(tail -2 "$T/k$i.err")"
+  if [ $((i % 2)) -eq 1 ]; then sig=TERM; else sig=KILL; fi
+  kill -$sig $pid
+  set +e; wait $pid 2>/dev/null; rc=$?; set -e
+  phase=$(cat "$T/k/resume/phase" 2>/dev/null || echo none)
+  echo "interruption $i: SIG$sig at '$m', exit $rc, phase $phase"
+  if [ $sig = TERM ]; then
+    [ $rc -eq 143 ] || fail "SIGTERM: exit $rc, expected 143: $(tail -2 "$T/k$i.err")"
+    tail -1 "$T/k$i.err" | grep -q "resume with: crushprobe run --resume $T/k" || fail "SIGTERM message: $(tail -1 "$T/k$i.err")"
+    grep -q '"status": "incomplete"' "$T/k/run.json" || fail "SIGTERM: run.json not incomplete"
+  else
+    [ $rc -eq 137 ] || fail "SIGKILL: exit $rc"
+    [ -e "$T/k/.crushprobe.lock" ] || fail "SIGKILL: the lock should be left behind"
+    touch "$T/k/history.csv.tmp.999999"  # a temporary as a kill leaves it
+  fi
+  cmd=(run --resume "$T/k")
+done
+"$EXE" "${cmd[@]}" > "$T/final.out" 2> "$T/final.err" || fail "final resume: $(tail -2 "$T/final.err")"
+grep -q '"status": "complete"' "$T/k/run.json" || fail "final run.json not complete"
+[ ! -e "$T/k/history.csv.tmp.999999" ] || fail "stale temporary not removed"
+n=0
+for f in "$T"/ref/*; do
+  b=$(basename "$f")
+  case "$b" in run.json|log.crushprobe|*.png) continue ;; esac
+  [ -e "$T/k/$b" ] || fail "missing after resume: $b"
+  cmp -s "$f" "$T/k/$b" || fail "differs after resume: $b"
+  n=$((n + 1))
+done
+[ $n -ge 20 ] || fail "only $n files compared"
+grep -q '"resumed": [1-9]' "$T/k/run.json" || fail "run.json does not count the resumes"
+echo "ok: $n result files byte-identical after 5 interruptions"
