@@ -12,6 +12,7 @@
 // proximity, path), calibration_trials.csv (every trial; a rerun resumes from it), calibration_best.toml.
 #include <fmt/core.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <mutex>
 
@@ -62,9 +63,20 @@ std::map<std::string, double> table2_outputs(const std::vector<OedometerPoint>& 
 int run_calibrate(const JobConfig& c0) {
   if (!c0.calibration) throw InputError(c0.source + ": key 'calibration': missing section (crushprobe calibrate needs one)");
   CalibrationSpec spec = c0.calib;
-  spec.targets = c0.about("calibration.targets", [&] { return load_targets_file(c0.calib_targets); });
+  const TargetsFile tf = c0.about("calibration.targets", [&] { return load_targets(c0.calib_targets); });
+  spec.targets = tf.targets;
+  // Each target names a point of the job's oedometric path (a missing point is missed by every trial).
+  for (size_t i = 0; i < spec.targets.size(); ++i) {
+    const std::string point = spec.targets[i].name.substr(0, spec.targets[i].name.find('.'));
+    if (std::find(c0.oedo.names.begin(), c0.oedo.names.end(), point) == c0.oedo.names.end())
+      throw InputError(schema::key_message(tf.source, tf.set, "target[" + std::to_string(i) + "].name",
+                                           "point " + point + " is not on the path of " + c0.source + " (oedometer.points: A.." +
+                                               c0.oedo.names.back() + ")"));
+  }
   c0.about("calibration", [&] { spec.validate(); });
-  fs::create_directories(c0.output);
+  std::error_code ec;
+  fs::create_directories(c0.output, ec);
+  if (ec) c0.fail("job.output", "cannot create directory '" + c0.output + "': " + ec.message());
   // The compacted specimen (frictionless compaction only; each trial holds it at its own friction).
   const std::string compacted = c0.output + "/compacted.h5";
   Simulation base;

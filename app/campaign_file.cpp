@@ -35,7 +35,7 @@ Section<CampaignFile> campaign_section() {
       {"name", "", any(), "letters, digits, '-', '_' and '.'", plan_field(&Campaign::name)},
       {"output", "", any(), "folder of the results, relative to this file", plan_field(&Campaign::output), {}, {}, false, false,
        "\"<name>_out\""},
-      {"threads", "", ge(1), "probes at once per process (each probe single-threaded)", plan_field(&Campaign::threads)},
+      {"threads", "", capped(ge(1), sections::kMaxThreads), "probes at once per process (each probe single-threaded; the cap: far beyond any node)", plan_field(&Campaign::threads)},
   };
   s.check = [](CampaignFile& f, Document& d, const std::string& path) {
     if (!safe_name(f.plan.name)) d.fail(path + ".name", "letters, digits, '-', '_' and '.' only");
@@ -98,6 +98,12 @@ Section<CampaignFile> study_section() {
       {"damping", "-", between(0, 1, false, true), "local damping of the probes (default: the state's)", field(&CampaignFile::damping),
        {}, {}, false, true},
       {"split", "", any(), "split patterns (default: [crushing] split)", field(&CampaignFile::split), split_names(), {}, false, true},
+  };
+  // A value listed twice would make two studies of one name, whose tasks write the same result files.
+  s.check = [](CampaignFile& f, Document& d, const std::string& path) {
+    for (size_t i = 0; i < f.damping.size(); ++i)
+      for (size_t j = 0; j < i; ++j)
+        if (f.damping[i] == f.damping[j]) d.fail(path + ".damping", format_number(f.damping[i]) + " appears twice");
   };
   return s;
 }

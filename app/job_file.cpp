@@ -27,7 +27,7 @@ Section<JobConfig> job_section() {
                           "[oedometer]); triaxial: drained compression",
        field(&JobConfig::kind), {"prepare", "oedometer", "envelope", "triaxial"}},
       {"output", "", any(), "folder of the outputs (created)", field(&JobConfig::output)},
-      {"threads", "", ge(1), "OpenMP threads (results are bit-identical for any count)", field(&JobConfig::threads), {}, {}},
+      {"threads", "", capped(ge(1), sections::kMaxThreads), "OpenMP threads (results are bit-identical for any count; the cap: far beyond any node)", field(&JobConfig::threads), {}, {}},
       {"checkpoint", "", any(), "start from this checkpoint instead of generating and confining a specimen (\"\": generate)",
        field(&JobConfig::checkpoint)},
       {"progress_interval", "steps", ge(1), "steps between history rows", field(&JobConfig::progress_interval)},
@@ -51,6 +51,14 @@ Section<JobConfig> output_section() {
       {"probe_frames", "", any(), "every probe writes its own frames with the same intervals", o(&OutputSpec::probe_frames)},
       {"heartbeat_s", "s", capped(ge(0), 1e6), "a progress line of each running probe every this many seconds (0: none)",
        o(&OutputSpec::heartbeat_s)},
+  };
+  // Frames asked for with both formats off would be written nowhere.
+  s.check = [](JobConfig& c, Document& d, const std::string& path) {
+    if (c.out.vtu || c.out.lammps) return;
+    for (const char* k : {".particle_interval", ".contact_interval"})
+      if (d.has(path + k) && (k[1] == 'p' ? c.out.particle_interval : c.out.contact_interval) > 0)
+        d.fail(path + k, "frames need a format: " + path + ".vtu and " + path + ".lammps are both false (lines " +
+                             std::to_string(d.line(path + ".vtu")) + ", " + std::to_string(d.line(path + ".lammps")) + ")");
   };
   return s;
 }
@@ -80,6 +88,8 @@ Section<JobConfig> triaxial_section() {
   return s;
 }
 
+const Range* job_key_range(const std::string& key);
+
 Section<CalibParameter> parameter_section() {
   Section<CalibParameter> s{"parameters", "one calibrated parameter"};
   s.rows = {
@@ -95,6 +105,11 @@ Section<CalibParameter> parameter_section() {
     if (!(p.hi > p.lo)) d.fail(path + ".hi", "must be > lo (" + format_number(p.lo) + ")");
     if (p.log && !(p.lo > 0)) d.fail(path + ".lo", "a log-scaled parameter needs lo > 0");
     if (!(p.lo >= 0)) d.fail(path + ".lo", "must be >= 0");
+    // The search box lies within the range of the key it sets: every trial is a job the job file would accept.
+    const Range* r = job_key_range(p.key);
+    for (const auto& [k, v] : {std::pair<const char*, double>{".lo", p.lo}, {".hi", p.hi}})
+      if (r && !r->contains(v))
+        d.fail(path + k, "must be " + r->violated_by(v) + ", the range of " + p.key + " (got " + format_number(v) + ")");
   };
   return s;
 }
@@ -105,7 +120,7 @@ Section<JobConfig> calibration_section() {
   s.rows = {
       {"targets", "", any(), "the targets file ([[target]]), relative to this file", field(&JobConfig::calib_targets)},
       {"max_trials", "", ge(1), "trials in all (logged ones included)", k(&CalibrationSpec::max_trials)},
-      {"parallel", "", ge(1), "trials at once, one thread each", k(&CalibrationSpec::parallel)},
+      {"parallel", "", capped(ge(1), sections::kMaxThreads), "trials at once, one thread each", k(&CalibrationSpec::parallel)},
       {"min_distance", "-", between(0, 0.5, true, true), "normalised distance below which a proposal is an existing trial",
        k(&CalibrationSpec::min_distance)},
   };
@@ -116,6 +131,13 @@ Section<JobConfig> calibration_section() {
     c.calibration = true;
     if (!d.has(path + ".targets")) d.fail(path + ".targets", "required: the path of a targets file");
     if (!d.has(path + ".parameters")) d.fail(path + ".parameters", "required: an array of { key, lo, hi, log } tables");
+    for (size_t i = 0; i < c.calib.params.size(); ++i)
+      for (size_t j = 0; j < i; ++j)
+        if (c.calib.params[i].key == c.calib.params[j].key) {
+          const std::string at = path + ".parameters[" + std::to_string(i) + "].key";
+          d.fail(at, "'" + c.calib.params[i].key + "' appears twice (parameters[" + std::to_string(j) + "], line " +
+                         std::to_string(d.line(path + ".parameters[" + std::to_string(j) + "].key")) + ")");
+        }
   };
   return s;
 }
@@ -174,6 +196,19 @@ const char* kDefaultHeader = R"(# crushprobe default job: the paper's point A (Â
 # The key reference (types, ranges): docs/keys.md.
 )";
 
+}  // namespace
+
+const FileKind<JobConfig>& job_file_kind();
+
+namespace {
+// The range of a job-file key ("material.G"); nullptr when there is no such key.
+const Range* job_key_range(const std::string& key) {
+  const size_t dot = key.find('.');
+  for (const Section<JobConfig>& s : job_file_kind().sections)
+    if (s.name == key.substr(0, dot))
+      if (const Row<JobConfig>* r = find_row(s, key.substr(dot + 1))) return &r->range;
+  return nullptr;
+}
 }  // namespace
 
 const FileKind<JobConfig>& job_file_kind() {
@@ -240,9 +275,23 @@ Section<CalibTarget> target_section() {
       {"weight", "-", ge(0), "weight in the loss", field(&CalibTarget::weight)},
       {"source", "", any(), "where the value comes from", field(&CalibTarget::source)},
   };
-  s.check = [](CalibTarget&, Document& d, const std::string& path) {
+  s.check = [](CalibTarget& t, Document& d, const std::string& path) {
     for (const char* k : {".name", ".value", ".tol"})
       if (!d.has(path + k)) d.fail(path + k, "required");
+    // "<point>.<quantity>": a name no trial outputs would count as missed in every trial.
+    const size_t dot = t.name.find('.');
+    const std::string point = t.name.substr(0, dot), q = dot == std::string::npos ? "" : t.name.substr(dot + 1);
+    if (point.size() != 1 || point[0] < 'A' || point[0] > 'Z')
+      d.fail(path + ".name", "must be \"<point>.<quantity>\" with a point A..Z (got '" + t.name + "')");
+    const std::vector<std::string> quantities = target_quantities();
+    if (std::find(quantities.begin(), quantities.end(), q) == quantities.end()) {
+      std::string what = "unknown quantity '" + q + "' (one of";
+      for (const std::string& k : quantities) what += " " + k;
+      what += ")";
+      const std::string sg = suggestion(q, quantities);
+      if (!sg.empty()) what += "; did you mean '" + point + "." + sg + "'?";
+      d.fail(path + ".name", what);
+    }
   };
   return s;
 }
@@ -255,17 +304,30 @@ const FileKind<TargetsFile> & targets_file_kind() {
                                                      [](TargetsFile& t) -> std::vector<CalibTarget>& { return t.targets; }, false)};
     f.check = [](TargetsFile& t, Document& d) {
       if (t.targets.empty()) d.fail("target", "expected [[target]] tables");
+      for (size_t i = 0; i < t.targets.size(); ++i)
+        for (size_t j = 0; j < i; ++j)
+          if (t.targets[i].name == t.targets[j].name)
+            d.fail("target[" + std::to_string(i) + "].name", "'" + t.targets[i].name + "' appears twice (target[" + std::to_string(j) +
+                                                                "], line " + std::to_string(d.line("target[" + std::to_string(j) + "].name")) + ")");
     };
     return f;
   }();
   return k;
 }
 
-std::vector<CalibTarget> load_targets_file(const std::string& path) {
+TargetsFile load_targets(const std::string& path) {
   Document d = Document::load(path, "targets file");
   TargetsFile t;
   read_file(targets_file_kind(), t, d);
-  return t.targets;
+  t.source = d.name();
+  t.set = d.keys_set();
+  return t;
+}
+
+std::vector<CalibTarget> load_targets_file(const std::string& path) { return load_targets(path).targets; }
+
+std::vector<std::string> target_quantities() {
+  return {"events", "N", "gen1", "gen2", "gen3", "sz", "sx", "sy", "K0", "n", "n_mc", "ig", "mass_lost", "overshoot"};
 }
 
 }  // namespace cp

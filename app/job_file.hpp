@@ -84,8 +84,13 @@ std::string dump_values(const JobConfig& c);
 // Calibration targets files ([[target]], crushprobe calibrate).
 struct TargetsFile {
   std::vector<CalibTarget> targets;
+  std::string source;              // the file's name
+  std::map<std::string, int> set;  // the keys it sets, with their lines
 };
 const schema::FileKind<TargetsFile>& targets_file_kind();
+TargetsFile load_targets(const std::string& path);
 std::vector<CalibTarget> load_targets_file(const std::string& path);
+// The quantities a target may name ("<point>.<quantity>"): the outputs of a trial (table2_outputs).
+std::vector<std::string> target_quantities();
 
 }  // namespace cp

@@ -409,7 +409,11 @@ int run_bench(const std::string& preset, double pressure, uint64_t steps, const 
               const std::string& checkpoint) {
   Simulation base;
   if (!checkpoint.empty()) {  // the state as it is
-    read_checkpoint(base, checkpoint);
+    try {
+      read_checkpoint(base, checkpoint);
+    } catch (const InputError& e) {
+      throw InputError(std::string("--checkpoint: ") + e.what());  // name the option, as every command-line refusal
+    }
     base.prm.threads = 1;
     base.init();
   } else {  // the default job's specimen of that preset, confined

@@ -6,6 +6,7 @@
 #include <CLI/CLI.hpp>
 #include <fmt/core.h>
 
+#include <algorithm>
 #include <cmath>
 #include <iostream>
 #include <sstream>
@@ -13,9 +14,11 @@
 #include "app/campaign_file.hpp"
 #include "app/jobs.hpp"
 #include "app/keys.hpp"
+#include "app/sections.hpp"
 #include "solver/version.hpp"
 
 namespace {
+using cp::sections::kMaxThreads;
 // Command-line values are checked as strictly as file keys: "--threads: must be >= 1 (got -3)".
 void require(bool ok, const std::string& option, const std::string& what) {
   if (!ok) throw cp::InputError(option + ": " + what);
@@ -80,11 +83,25 @@ int main(int argc, char** argv) {
   auto* camp_max = camp->add_option("--max-tasks", max_tasks, "stop after computing this many tasks on this rank; rerun to resume");
   camp->add_flag("--no-gather", no_gather, "do not build the tables at the end");
 
+  // A misspelled subcommand: CLI11 would say only "A subcommand is required".
+  if (argc > 1 && argv[1][0] != '-') {
+    std::vector<std::string> names;
+    for (const CLI::App* sc : app.get_subcommands([](const CLI::App*) { return true; })) names.push_back(sc->get_name());
+    if (std::find(names.begin(), names.end(), argv[1]) == names.end()) {
+      const std::string s = cp::schema::suggestion(argv[1], names);
+      fmt::print(stderr, "crushprobe: error: {}: unknown subcommand{} (crushprobe --help)\n", argv[1], s.empty() ? "" : "; did you mean '" + s + "'?");
+      return 2;
+    }
+  }
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    const int rc = app.exit(e);
-    return rc == 0 ? 0 : 2;
+    if (e.get_exit_code() == 0) return app.exit(e);  // --help, --version
+    // One line, as every refusal (CLI11 adds "Run with --help for more information." on a second).
+    std::string what = e.what();
+    std::replace(what.begin(), what.end(), '\n', ' ');
+    fmt::print(stderr, "crushprobe: error: {} (crushprobe --help)\n", what);
+    return 2;
   }
   try {
     if (defcfg->parsed()) {
@@ -100,6 +117,7 @@ int main(int argc, char** argv) {
     }
     if (camp->parsed()) {
       require(!camp_thr->count() || camp_threads >= 1, "--threads", fmt::format("must be >= 1 (got {})", camp_threads));
+      require(!camp_thr->count() || camp_threads <= kMaxThreads, "--threads", fmt::format("must be at most {} (got {})", kMaxThreads, camp_threads));
       require(!camp_max->count() || max_tasks >= 0, "--max-tasks", fmt::format("must be >= 0 (got {})", max_tasks));
       return cp::run_campaign_command(campfile, camp_threads, max_tasks, !no_gather);
     }
@@ -113,7 +131,11 @@ int main(int argc, char** argv) {
     if (bench->parsed()) {
       require(steps >= 1, "--steps", fmt::format("must be >= 1 (got {})", steps));
       require(std::isfinite(pressure) && pressure > 0, "--pressure", fmt::format("must be > 0 [Pa] (got {})", pressure));
-      cp::preset_grains(preset);
+      // The bound of [confinement] pressure (app/sections.cpp).
+      require(pressure <= 1e11, "--pressure", fmt::format("must be at most 1e11 [Pa] (got {})", pressure));
+      require(preset == "tiny" || preset == "small" || preset == "mid" || preset == "large", "--preset",
+              "must be one of tiny, small, mid or large (got '" + preset + "')");
+      require(!thr.empty(), "--threads", "expected comma-separated counts >= 1 (got '')");
       std::stringstream ss(thr);
       for (std::string tok; std::getline(ss, tok, ',');) {
         size_t used = 0;
@@ -124,10 +146,12 @@ int main(int argc, char** argv) {
           used = 0;
         }
         require(used == tok.size() && n >= 1, "--threads", "expected comma-separated counts >= 1 (got '" + thr + "')");
+        require(n <= kMaxThreads, "--threads", fmt::format("must be at most {} (got {})", kMaxThreads, n));
       }
       return cp::run_bench(preset, pressure, (uint64_t)steps, thr, ckpt);
     }
     require(!run_threads->count() || threads >= 1, "--threads", fmt::format("must be >= 1 (got {})", threads));
+    require(!run_threads->count() || threads <= kMaxThreads, "--threads", fmt::format("must be at most {} (got {})", kMaxThreads, threads));
     require(!run_output->count() || !output.empty(), "--output", "must not be empty");
     cp::JobConfig c = file.empty() ? cp::parse_job_file(cp::default_config_text(), "<embedded default>") : cp::load_job_file(file);
     print_warnings(c.warnings);

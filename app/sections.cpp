@@ -1,6 +1,7 @@
 #include "app/sections.hpp"
 
 #include "solver/contact/registry.hpp"
+#include "solver/stability.hpp"
 
 namespace cp::sections {
 
@@ -75,7 +76,10 @@ Section<SolverParams> solver() {
   Section<SolverParams> s{"solver", "time integration, damping, servo"};
   s.rows = {
       {"damping", "-", between(0, 1, false, true), "Cundall local damping coefficient (paper §4.5)", field(&SolverParams::damping)},
-      {"dt_safety", "-", between(0, 1, true, false), "time step as a fraction of the smallest grain's Rayleigh time",
+      // The stable range (solver/stability.hpp): 1.0, the old maximum, gave NaN positions (issue 15).
+      {"dt_safety", "-", between(0, kDtSafetyMax, true, false),
+       "time step as a fraction of the smallest grain's Rayleigh time (the bound: central differences of Hertz contacts, "
+       "solver/stability.hpp)",
        field(&SolverParams::dt_safety)},
       {"density_scale", "-", capped(ge(1e-6), 1e12), "mass scaling factor (quasi-static speed-up; written into every output)",
        field(&SolverParams::density_scale)},
@@ -148,6 +152,12 @@ Section<CrushingSpec> crushing() {
     if (!d.has(path + ".enabled")) c.enabled = true;  // the section is present
     if (c.params.truncation > 0 && c.params.truncation < 0.5)
       d.fail(path + ".truncation", "must be 0 (off) or >= 0.5 standard deviations (got " + format_number(c.params.truncation) + ")");
+    // The I_G areas integrate from d_min to d_max: an empty interval gives 0/0.
+    const double lo = c.grading.d_min, hi = c.grading.d_max;
+    if (hi > 0 && !(lo < hi))
+      d.fail(path + ".grading_d_min", "must be < " + path + ".grading_d_max (" + format_number(hi) +
+                                          (d.line(path + ".grading_d_max") ? ", line " + std::to_string(d.line(path + ".grading_d_max")) : ", its default") +
+                                          "; got " + format_number(lo) + ")");
   };
   return s;
 }
@@ -168,6 +178,8 @@ Section<OedometerSpec> oedometer() {
       {"probe_at", "", any(), "an envelope job: the point probed (A, B, ...)", field(&OedometerSpec::probe_at)},
   };
   s.check = [](OedometerSpec& o, Document& d, const std::string& path) {
+    // Points are named A..Z (point_A.h5, Table-2 rows, calibration targets "A.events").
+    if (o.points.size() > 26) d.fail(path + ".points", "at most 26 points, named A..Z (got " + std::to_string(o.points.size()) + ")");
     o.names = OedometerSpec::point_names(o.points.size());
     if (std::find(o.names.begin(), o.names.end(), o.probe_at) == o.names.end())
       d.fail(path + ".probe_at", "must name one of the points A.." + o.names.back() + " (got '" + o.probe_at + "')");
@@ -191,7 +203,7 @@ Section<EnvelopeSpec> envelope() {
 Section<ProbeSpec> probe() {
   Section<ProbeSpec> s{"probe", "one stress probe (paper §3.1, eqs 8-10)"};
   s.rows = {
-      {"magnitude", "-", gt(0), "|ds|, as a fraction of magnitude_of (or in Pa for \"absolute\")", field(&ProbeSpec::magnitude)},
+      {"magnitude", "-", capped(gt(0), 1e11), "|ds|, as a fraction of magnitude_of (< 1), or in Pa for \"absolute\"", field(&ProbeSpec::magnitude)},
       {"magnitude_of", "", any(), "sigma1: of sigma_1 (Table 4); p: of the mean stress (§3.1); absolute: in Pa",
        field(&ProbeSpec::magnitude_of), {"absolute", "p", "sigma1"}},
       {"convention", "", any(), "rendulic: alpha = atan(dsz/dsr), dsr = sqrt(2) dsx (eq 9); xz: Figs 18-21 captions",
@@ -203,6 +215,15 @@ Section<ProbeSpec> probe() {
       {"strain_rate_tol", "-", gt(0), "equilibrium: strain change per check relative to the probe's strain",
        field(&ProbeSpec::strain_rate_tol)},
       {"check_interval", "steps", ge(1), "steps between equilibrium checks", field(&ProbeSpec::check_interval)},
+  };
+  // A relative probe of |ds| >= the stress it is a fraction of would pull an unloading probe into tension.
+  s.check = [](ProbeSpec& p, Document& d, const std::string& path) {
+    if (p.magnitude_of != "absolute" && !(p.magnitude < 1)) {
+      const int l = d.line(path + ".magnitude_of");
+      d.fail(path + ".magnitude", "must be < 1 with " + path + ".magnitude_of = \"" + p.magnitude_of + "\" (" +
+                                      (l ? "line " + std::to_string(l) : "its default") + "): a fraction of the stress (got " +
+                                      format_number(p.magnitude) + ")");
+    }
   };
   return s;
 }

@@ -9,6 +9,9 @@
 
 namespace cp::sections {
 
+// Threads of a job, a campaign process or a command line: far beyond any node's cores (4294967297 wrapped to 1).
+constexpr int kMaxThreads = 1024;
+
 schema::Section<SpecimenSpec> specimen();
 schema::Section<Material> material();
 schema::Section<WallMaterial> walls();

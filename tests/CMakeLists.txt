@@ -43,7 +43,7 @@ crushprobe_test(test_config unit)
 # The program itself: hostile input (one table row per case) and the golden regression (tests/golden/, own main:
 # test_golden --update rewrites the references).
 add_executable(test_cli_hostile test_cli_hostile.cpp)
-target_link_libraries(test_cli_hostile PRIVATE GTest::gtest GTest::gtest_main)
+target_link_libraries(test_cli_hostile PRIVATE crushprobe_core GTest::gtest GTest::gtest_main)  # core: its checkpoint fixtures
 add_executable(test_golden test_golden.cpp)
 target_link_libraries(test_golden PRIVATE GTest::gtest)
 foreach(t test_cli_hostile test_golden)

@@ -8,8 +8,11 @@
 
 #include <filesystem>
 #include <fstream>
+#include <functional>
+#include <limits>
 
 #include "solver/io/checkpoint.hpp"
+#include "solver/io/io_util.hpp"
 #include "solver/version.hpp"
 #include "solver/specimen.hpp"
 
@@ -192,4 +195,172 @@ TEST(Checkpoint, LammpsModeStateRestartsBitIdentical) {
     b.step();
   }
   expect_identical(a, b);
+}
+
+namespace {
+
+// The message of read_checkpoint's refusal of `path` ("" when it reads).
+std::string refusal(const fs::path& path) {
+  Simulation s;
+  try {
+    read_checkpoint(s, path.string());
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+// A tiny loose specimen, initialised (dt set), with one pair and one wall history.
+Simulation small_state() {
+  Simulation sim;
+  SpecimenSpec spec;
+  spec.n_grains = 20;
+  generate_specimen(sim, spec);
+  sim.init();
+  sim.import_pair_histories({{sim.p.id[0], sim.p.id[1], Vec3(1e-9, 0, 0)}});
+  sim.wall_shear[3][2] = Vec3(0, 2e-9, 0);
+  return sim;
+}
+
+// Overwrites one value of a dataset (the HDF5 C API: a fault a Simulation could not hold).
+template <class T> void poke(const fs::path& file, const char* dataset, hid_t type, size_t index, T value) {
+  const hid_t f = H5Fopen(file.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+  ASSERT_GE(f, 0);
+  const hid_t ds = H5Dopen2(f, dataset, H5P_DEFAULT), space = H5Dget_space(ds);
+  std::vector<T> v((size_t)H5Sget_simple_extent_npoints(space));
+  H5Dread(ds, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data());
+  v.at(index) = value;
+  H5Dwrite(ds, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data());
+  H5Sclose(space);
+  H5Dclose(ds);
+  H5Fclose(f);
+}
+
+// Rewrites a string attribute or dataset as h5py writes a str by default: variable-length, UTF-8.
+void rewrite_as_h5py(hid_t loc, const char* name, bool dataset) {
+  const hid_t vt = H5Tcopy(H5T_C_S1);
+  H5Tset_size(vt, H5T_VARIABLE);
+  H5Tset_cset(vt, H5T_CSET_UTF8);
+  if (!dataset) {
+    const std::string v = io::get_attr_string(loc, name);
+    H5Adelete(loc, name);
+    const hid_t sp = H5Screate(H5S_SCALAR), a = H5Acreate2(loc, name, vt, sp, H5P_DEFAULT, H5P_DEFAULT);
+    const char* p = v.c_str();
+    H5Awrite(a, vt, &p);
+    H5Aclose(a);
+    H5Sclose(sp);
+  } else {
+    const std::vector<std::string> v = io::read_strings(loc, name);
+    H5Ldelete(loc, name, H5P_DEFAULT);
+    const hsize_t n = v.size();
+    const hid_t sp = H5Screate_simple(1, &n, nullptr), ds = H5Dcreate2(loc, name, vt, sp, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+    std::vector<const char*> p;
+    for (const auto& s : v) p.push_back(s.c_str());
+    H5Dwrite(ds, vt, H5S_ALL, H5S_ALL, H5P_DEFAULT, p.data());
+    H5Dclose(ds);
+    H5Sclose(sp);
+  }
+  H5Tclose(vt);
+}
+
+}  // namespace
+
+// Issue 15: a checkpoint is validated on read; a state that would run into NaN or index outside its arrays is
+// refused naming the file and the dataset or attribute, and the caller's Simulation is left as it was.
+TEST(Checkpoint, ValidatedOnReadNamingTheField) {
+  const double nan = std::numeric_limits<double>::quiet_NaN(), inf = std::numeric_limits<double>::infinity();
+  const fs::path good = scratch("valid.h5");
+  write_checkpoint(small_state(), good.string());
+  EXPECT_EQ(refusal(good), "");
+  struct Fault {
+    std::string field;
+    std::function<void(Simulation&)> apply;
+  };
+  const std::vector<Fault> faults = {
+      {"particles/x: not finite at row 3", [&](Simulation& s) { s.p.x[3].y() = nan; }},
+      {"particles/v: not finite at row 1", [&](Simulation& s) { s.p.v[1].x() = -inf; }},
+      {"particles/w: not finite at row 2", [&](Simulation& s) { s.p.w[2].z() = nan; }},
+      {"particles/f: not finite at row 0", [&](Simulation& s) { s.p.f[0].z() = inf; }},
+      {"particles/t: not finite at row 4", [&](Simulation& s) { s.p.t[4].x() = nan; }},
+      {"particles/r: must be finite and > 0 at row 5", [](Simulation& s) { s.p.r[5] = 0; }},
+      {"particles/r: must be finite and > 0 at row 6", [&](Simulation& s) { s.p.r[6] = nan; }},
+      {"particles/id: id 3 appears twice (rows 3 and 9)", [](Simulation& s) { s.p.id[9] = s.p.id[3]; }},
+      {"particles/mat: index -1 at row 7", [](Simulation& s) { s.p.mat[7] = -1; }},
+      {"particles/strength: must be finite and >= 0 at row 8", [&](Simulation& s) { s.p.strength[8] = nan; }},
+      {"particles/rho: must be finite and >= 0 at row 2", [](Simulation& s) { s.p.rho[2] = -1; }},
+      {"particles/gen: must be >= 0 at row 1", [](Simulation& s) { s.p.gen[1] = -2; }},
+      {"materials/nu: must be in (-1, 0.5) (material 0)", [](Simulation& s) { s.materials[0].nu = 0.7; }},
+      {"materials/density: must be finite and > 0", [&](Simulation& s) { s.materials[0].density = inf; }},
+      {"wall_material/G: must be finite and >= 0", [](Simulation& s) { s.wall_material.G = -1; }},
+      {"solver/damping: must be in [0, 1)", [](Simulation& s) { s.prm.damping = 1.0; }},
+      {"solver/dt_safety: must be in (0, ", [](Simulation& s) { s.prm.dt_safety = 0.9; }},
+      {"solver/density_scale: must be finite and > 0", [](Simulation& s) { s.prm.density_scale = 0; }},
+      {"state/wall_pos: the walls of axis x are crossed", [](Simulation& s) { std::swap(s.wall_pos[0], s.wall_pos[1]); }},
+      {"state/wall_pos: must be finite (wall 5)", [&](Simulation& s) { s.wall_pos[5] = inf; }},
+      {"state/wall_vel: must be finite (wall 2)", [&](Simulation& s) { s.wall_vel[2] = nan; }},
+      {"state/control_target: must be finite (axis z)", [&](Simulation& s) { s.control[2].target = nan; }},
+      {"state/time: must be finite and >= 0", [&](Simulation& s) { s.time = nan; }},
+      {"state/dt: ", [](Simulation& s) { s.dt *= 200; }},  // issue 15: a checkpoint with dt x 200 gave NaN rows
+      {"contacts/pair_id_hi: row 0 names grain id 77777", [](Simulation& s) { s.import_pair_histories({{s.p.id[0], 77777, Vec3(1e-9, 0, 0)}}); }},
+      {"contacts/pair_id_lo: row 0 is not below pair_id_hi", [](Simulation& s) { s.import_pair_histories({{s.p.id[4], s.p.id[1], Vec3(1e-9, 0, 0)}}); }},
+      {"contacts/pair_id_lo: the pair (0, 1) appears twice",
+       [](Simulation& s) { s.import_pair_histories({{0, 1, Vec3(1e-9, 0, 0)}, {0, 1, Vec3(2e-9, 0, 0)}}); }},
+      {"contacts/pair_shear: not finite at row 0", [&](Simulation& s) { s.import_pair_histories({{0, 1, Vec3(0, nan, 0)}}); }},
+      {"contacts/wall_shear: not finite", [&](Simulation& s) { s.wall_shear[0][4] = Vec3(nan, 0, 0); }},
+  };
+  for (const Fault& f : faults) {
+    Simulation s = small_state();
+    f.apply(s);
+    const fs::path bad = scratch("fault.h5");
+    write_checkpoint(s, bad.string());
+    const std::string e = refusal(bad);
+    EXPECT_NE(e.find(bad.string() + ": cannot read checkpoint: " + f.field), std::string::npos) << f.field << "\ngot: " << e;
+    EXPECT_EQ(e.find('\n'), std::string::npos) << e;
+  }
+  // Faults a Simulation cannot hold, edited in the file: a wall history of an unknown grain, a wall index.
+  for (const auto& [field, edit] : std::vector<std::pair<std::string, std::function<void(const fs::path&)>>>{
+           {"contacts/wall_id: row 0 names grain id 55555", [](const fs::path& p) { poke<uint64_t>(p, "contacts/wall_id", H5T_NATIVE_UINT64, 0, 55555); }},
+           {"contacts/wall_index: row 0 names wall 6", [](const fs::path& p) { poke<int32_t>(p, "contacts/wall_index", H5T_NATIVE_INT32, 0, 6); }},
+           {"particles/mat: index 3 at row 0", [](const fs::path& p) { poke<int32_t>(p, "particles/mat", H5T_NATIVE_INT32, 0, 3); }}}) {
+    const fs::path bad = scratch("edited.h5");
+    fs::copy_file(good, bad, fs::copy_options::overwrite_existing);
+    edit(bad);
+    EXPECT_NE(refusal(bad).find(bad.string() + ": cannot read checkpoint: " + field), std::string::npos) << field << "\ngot: " << refusal(bad);
+  }
+  // The caller's Simulation is untouched by a refusal.
+  Simulation keep = small_state();
+  const auto x0 = keep.p.x;
+  EXPECT_THROW(read_checkpoint(keep, scratch("edited.h5").string()), InputError);
+  EXPECT_EQ(keep.p.x, x0);
+}
+
+// io_util.hpp reads variable-length UTF-8 strings (h5py's default for a str): a checkpoint whose string attributes
+// and datasets were rewritten so reads back the same state and provenance.
+TEST(Checkpoint, H5pyStringsAreRead) {
+  const Simulation a = small_state();
+  const fs::path ck = scratch("h5py_strings.h5");
+  write_checkpoint(a, ck.string(), {{"command", "test"}, {"config", "[job]\nkind = \"prepare\"\n"}});
+  {
+    const hid_t f = H5Fopen(ck.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+    ASSERT_GE(f, 0);
+    for (const char* n : {"format", "crushprobe_version", "date", "command"}) rewrite_as_h5py(f, n, false);
+    const hid_t prov = H5Gopen2(f, "provenance", H5P_DEFAULT), solver = H5Gopen2(f, "solver", H5P_DEFAULT),
+                mats = H5Gopen2(f, "materials", H5P_DEFAULT), state = H5Gopen2(f, "state", H5P_DEFAULT);
+    rewrite_as_h5py(prov, "config", false);
+    rewrite_as_h5py(solver, "mode", false);
+    rewrite_as_h5py(solver, "contact_law", false);
+    rewrite_as_h5py(mats, "name", true);
+    rewrite_as_h5py(state, "control_mode", true);
+    for (hid_t g : {prov, solver, mats, state}) H5Gclose(g);
+    H5Fclose(f);
+  }
+  Simulation b;
+  ASSERT_NO_THROW(read_checkpoint(b, ck.string())) << refusal(ck);
+  EXPECT_EQ(b.p.x, a.p.x);
+  EXPECT_EQ(b.materials[0].name, a.materials[0].name);
+  EXPECT_EQ(b.prm.contact_law, a.prm.contact_law);
+  EXPECT_EQ(b.control[2].mode, a.control[2].mode);
+  const auto prov = read_checkpoint_provenance(ck.string());
+  EXPECT_EQ(prov.at("config"), "[job]\nkind = \"prepare\"\n");
+  EXPECT_EQ(prov.at("command"), "test");
 }

@@ -1,12 +1,15 @@
 #include "solver/io/checkpoint.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <ctime>
+#include <filesystem>
 #include <unordered_map>
 
 #include <fmt/format.h>
 
 #include "solver/io/io_util.hpp"
+#include "solver/stability.hpp"
 #include "solver/version.hpp"
 
 namespace cp {
@@ -215,6 +218,8 @@ void write_all(hid_t f, const Simulation& sim, const std::map<std::string, std::
 
 H5 open_checkpoint(const std::string& path) {
   H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) throw std::runtime_error("is a directory, not a checkpoint");
   if (H5Fis_hdf5(path.c_str()) <= 0) {
     errno = 0;
     std::FILE* f = std::fopen(path.c_str(), "rb");
@@ -227,6 +232,114 @@ H5 open_checkpoint(const std::string& path) {
   const uint64_t v = io::get_attr<uint64_t>(f, "format_version");
   if (v > kFormatVersion) throw std::runtime_error(fmt::format("format version {} is newer than this build reads ({})", v, kFormatVersion));
   return f;
+}
+
+// Validation on read (issue 15): a state that would run into NaN, or index outside its arrays, is refused naming
+// the dataset or attribute ("particles/r: ..."), before any of it reaches the solver.
+std::string num(double v) { return fmt::format("{}", v); }
+void finite_rows(const std::vector<Vec3>& a, const Particles& p, const char* name) {
+  for (size_t k = 0; k < a.size(); ++k)
+    if (!a[k].allFinite())
+      throw std::runtime_error(fmt::format("particles/{}: not finite at row {} (grain id {}): ({}, {}, {})", name, k, p.id[k], num(a[k].x()),
+                                           num(a[k].y()), num(a[k].z())));
+}
+void require(bool ok, const std::string& field, const std::string& what, double got) {
+  if (!ok) throw std::runtime_error(field + ": " + what + " (got " + num(got) + ")");
+}
+
+void validate_state(const Simulation& sim) {
+  const Particles& p = sim.p;
+  if (p.size() == 0) throw std::runtime_error("particles/id: no grains");
+  {
+    std::unordered_map<uint64_t, size_t> row;
+    for (size_t k = 0; k < p.size(); ++k) {
+      const auto [it, fresh] = row.emplace(p.id[k], k);
+      if (!fresh) throw std::runtime_error(fmt::format("particles/id: id {} appears twice (rows {} and {})", p.id[k], it->second, k));
+    }
+  }
+  finite_rows(p.x, p, "x");
+  finite_rows(p.v, p, "v");
+  finite_rows(p.w, p, "w");
+  finite_rows(p.f, p, "f");
+  finite_rows(p.t, p, "t");
+  for (size_t k = 0; k < p.size(); ++k) {
+    const std::string at = fmt::format(" at row {} (grain id {})", k, p.id[k]);
+    require(std::isfinite(p.r[k]) && p.r[k] > 0, "particles/r", "must be finite and > 0" + at, p.r[k]);
+    require(std::isfinite(p.strength[k]) && p.strength[k] >= 0, "particles/strength", "must be finite and >= 0" + at, p.strength[k]);
+    require(std::isfinite(p.rho[k]) && p.rho[k] >= 0, "particles/rho", "must be finite and >= 0" + at, p.rho[k]);
+    require(p.gen[k] >= 0, "particles/gen", "must be >= 0" + at, p.gen[k]);
+  }
+  for (size_t k = 0; k < sim.materials.size(); ++k) {
+    const Material& m = sim.materials[k];
+    const std::string at = fmt::format(" (material {})", k);
+    require(std::isfinite(m.G) && m.G > 0, "materials/G", "must be finite and > 0" + at, m.G);
+    require(m.nu > -1 && m.nu < 0.5, "materials/nu", "must be in (-1, 0.5)" + at, m.nu);
+    require(std::isfinite(m.mu) && m.mu >= 0, "materials/mu", "must be finite and >= 0" + at, m.mu);
+    require(std::isfinite(m.density) && m.density > 0, "materials/density", "must be finite and > 0" + at, m.density);
+  }
+  const WallMaterial& wm = sim.wall_material;
+  require(std::isfinite(wm.G) && wm.G >= 0, "wall_material/G", "must be finite and >= 0", wm.G);
+  require(wm.nu > -1 && wm.nu < 0.5, "wall_material/nu", "must be in (-1, 0.5)", wm.nu);
+  require(std::isfinite(wm.mu) && wm.mu >= 0, "wall_material/mu", "must be finite and >= 0", wm.mu);
+  const SolverParams& s = sim.prm;
+  require(s.damping >= 0 && s.damping < 1, "solver/damping", "must be in [0, 1)", s.damping);
+  require(s.dt_safety > 0 && s.dt_safety <= kDtSafetyMax, "solver/dt_safety", "must be in (0, " + num(kDtSafetyMax) + "], the stable range", s.dt_safety);
+  require(std::isfinite(s.density_scale) && s.density_scale > 0, "solver/density_scale", "must be finite and > 0", s.density_scale);
+  require(std::isfinite(s.skin) && s.skin >= 0, "solver/skin", "must be finite and >= 0", s.skin);
+  require(std::isfinite(s.servo_alpha) && s.servo_alpha > 0, "solver/servo_alpha", "must be finite and > 0", s.servo_alpha);
+  require(std::isfinite(s.servo_max_rate) && s.servo_max_rate > 0, "solver/servo_max_rate", "must be finite and > 0", s.servo_max_rate);
+  require(std::isfinite(s.gravity), "solver/gravity", "must be finite", s.gravity);
+  require(std::isfinite(s.elastic_mu) && s.elastic_mu >= 0, "solver/elastic_mu", "must be finite and >= 0", s.elastic_mu);
+  require(std::isfinite(s.mass_floor_radius) && s.mass_floor_radius >= 0, "solver/mass_floor_radius", "must be finite and >= 0",
+          s.mass_floor_radius);
+  for (int a = 0; a < 3; ++a) {
+    const double lo = sim.wall_pos[2 * a], hi = sim.wall_pos[2 * a + 1];
+    require(std::isfinite(lo), "state/wall_pos", fmt::format("must be finite (wall {})", 2 * a), lo);
+    require(std::isfinite(hi), "state/wall_pos", fmt::format("must be finite (wall {})", 2 * a + 1), hi);
+    if (!(lo < hi))
+      throw std::runtime_error(fmt::format("state/wall_pos: the walls of axis {} are crossed (lo {} >= hi {})", "xyz"[a], num(lo), num(hi)));
+  }
+  const std::pair<const char*, const std::array<double, 6>*> sixes[] = {
+      {"state/wall_vel", &sim.wall_vel}, {"state/wall_force", &sim.wall_force}, {"state/wall_stiff", &sim.wall_stiff}};
+  for (const auto& [name, arr] : sixes)
+    for (int k = 0; k < 6; ++k) require(std::isfinite((*arr)[k]), name, fmt::format("must be finite (wall {})", k), (*arr)[k]);
+  for (int a = 0; a < 3; ++a) {
+    require(std::isfinite(sim.ref_length[a]), "state/ref_length", fmt::format("must be finite (axis {})", "xyz"[a]), sim.ref_length[a]);
+    const AxisControl& c = sim.control[a];
+    require(std::isfinite(c.rate), "state/control_rate", fmt::format("must be finite (axis {})", "xyz"[a]), c.rate);
+    require(std::isfinite(c.target), "state/control_target", fmt::format("must be finite (axis {})", "xyz"[a]), c.target);
+    require(std::isfinite(c.start), "state/control_start", fmt::format("must be finite (axis {})", "xyz"[a]), c.start);
+    require(std::isfinite(c.speed), "state/control_speed", fmt::format("must be finite (axis {})", "xyz"[a]), c.speed);
+  }
+  require(std::isfinite(sim.friction_override), "state/friction_override", "must be finite", sim.friction_override);
+  require(std::isfinite(sim.max_rate_override), "state/max_rate_override", "must be finite", sim.max_rate_override);
+  require(std::isfinite(sim.time) && sim.time >= 0, "state/time", "must be finite and >= 0", sim.time);
+  require(std::isfinite(sim.dt) && sim.dt >= 0, "state/dt", "must be finite and >= 0", sim.dt);
+  // A stored step beyond the stable one (a checkpoint with dt x 200 ran into NaN): the same bound as dt_safety.
+  const double dt_max = kDtSafetyMax * sim.rayleigh_time();
+  if (sim.dt > dt_max * (1 + 1e-12))
+    throw std::runtime_error(fmt::format("state/dt: {:.6e} s exceeds the stable step {:.6e} s ({} x the Rayleigh time of the smallest grain)",
+                                         sim.dt, dt_max, num(kDtSafetyMax)));
+}
+
+// Pair histories must join two grains of the state, once each, lower id first, with a finite shear.
+void validate_pairs(const Simulation& sim, const std::vector<Simulation::PairHistory>& h) {
+  std::unordered_map<uint64_t, size_t> row;
+  for (size_t k = 0; k < sim.p.size(); ++k) row.emplace(sim.p.id[k], k);
+  std::vector<std::pair<uint64_t, uint64_t>> seen;
+  seen.reserve(h.size());
+  for (size_t k = 0; k < h.size(); ++k) {
+    for (uint64_t id : {h[k].id_lo, h[k].id_hi})
+      if (!row.count(id))
+        throw std::runtime_error(fmt::format("contacts/pair_id_{}: row {} names grain id {}, which is not in the state", id == h[k].id_lo ? "lo" : "hi", k, id));
+    if (!(h[k].id_lo < h[k].id_hi))
+      throw std::runtime_error(fmt::format("contacts/pair_id_lo: row {} is not below pair_id_hi ({} >= {})", k, h[k].id_lo, h[k].id_hi));
+    if (!h[k].shear.allFinite()) throw std::runtime_error(fmt::format("contacts/pair_shear: not finite at row {}", k));
+    seen.emplace_back(h[k].id_lo, h[k].id_hi);
+  }
+  std::sort(seen.begin(), seen.end());
+  const auto dup = std::adjacent_find(seen.begin(), seen.end());
+  if (dup != seen.end()) throw std::runtime_error(fmt::format("contacts/pair_id_lo: the pair ({}, {}) appears twice", dup->first, dup->second));
 }
 
 void read_all(hid_t f, Simulation& sim) {
@@ -259,8 +372,10 @@ void read_all(hid_t f, Simulation& sim) {
       throw std::runtime_error("material arrays are empty or of different lengths");
     sim.materials.assign(nm, Material{});
     for (size_t k = 0; k < nm; ++k) sim.materials[k] = Material{name[k], G[k], nu[k], mu[k], rho[k]};
-    for (int32_t m : sim.p.mat)
-      if (m < 0 || (size_t)m >= nm) throw std::runtime_error("particle material index out of range");
+    for (size_t k = 0; k < sim.p.size(); ++k)
+      if (sim.p.mat[k] < 0 || (size_t)sim.p.mat[k] >= nm)
+        throw std::runtime_error(fmt::format("particles/mat: index {} at row {} (grain id {}) is out of range ({} material(s))", sim.p.mat[k], k,
+                                             sim.p.id[k], nm));
   }
   {
     H5 g = io::group_open(f, "wall_material");
@@ -321,6 +436,7 @@ void read_all(hid_t f, Simulation& sim) {
     sim.dt = io::get_attr<double>(g, "dt");
     sim.next_id = io::get_attr<uint64_t>(g, "next_id");
   }
+  validate_state(sim);
   {
     H5 g = io::group_open(f, "contacts");
     const auto lo = io::read_array<uint64_t>(g, "pair_id_lo"), hi = io::read_array<uint64_t>(g, "pair_id_hi");
@@ -328,6 +444,7 @@ void read_all(hid_t f, Simulation& sim) {
     if (hi.size() != lo.size() || sh.size() != lo.size()) throw std::runtime_error("pair history arrays have different lengths");
     std::vector<Simulation::PairHistory> hist(lo.size());
     for (size_t k = 0; k < lo.size(); ++k) hist[k] = {lo[k], hi[k], sh[k]};
+    validate_pairs(sim, hist);
     sim.import_pair_histories(hist);
 
     const auto wid = io::read_array<uint64_t>(g, "wall_id");
@@ -335,13 +452,13 @@ void read_all(hid_t f, Simulation& sim) {
     const auto wsh = io::read_vec3(g, "wall_shear");
     if (wall.size() != wid.size() || wsh.size() != wid.size()) throw std::runtime_error("wall history arrays have different lengths");
     std::unordered_map<uint64_t, size_t> index;
-    for (size_t k = 0; k < sim.p.size(); ++k)
-      if (!index.emplace(sim.p.id[k], k).second) throw std::runtime_error(fmt::format("duplicate particle id {}", sim.p.id[k]));
+    for (size_t k = 0; k < sim.p.size(); ++k) index.emplace(sim.p.id[k], k);  // ids are unique (validate_state)
     for (auto& ws : sim.wall_shear) ws.assign(sim.p.size(), Vec3::Zero());
     for (size_t k = 0; k < wid.size(); ++k) {
       const auto it = index.find(wid[k]);
-      if (it == index.end() || wall[k] < 0 || wall[k] > 5)
-        throw std::runtime_error(fmt::format("wall history row {} names an unknown particle or wall", k));
+      if (it == index.end()) throw std::runtime_error(fmt::format("contacts/wall_id: row {} names grain id {}, which is not in the state", k, wid[k]));
+      if (wall[k] < 0 || wall[k] > 5) throw std::runtime_error(fmt::format("contacts/wall_index: row {} names wall {} (walls are 0..5)", k, wall[k]));
+      if (!wsh[k].allFinite()) throw std::runtime_error(fmt::format("contacts/wall_shear: not finite at row {}", k));
       sim.wall_shear[wall[k]][it->second] = wsh[k];
     }
   }

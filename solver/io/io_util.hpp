@@ -153,16 +153,31 @@ inline void write_strings(hid_t loc, const std::string& name, const std::vector<
   H5 ds(H5Dcreate2(loc, name.c_str(), t, space, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Dclose, "cannot create dataset " + name);
   if (!v.empty()) check(H5Dwrite(ds, t, H5S_ALL, H5S_ALL, H5P_DEFAULT, buf.data()), "cannot write " + name);
 }
+// Reads fixed-length and variable-length (h5py's default) string datasets alike, ASCII or UTF-8.
 inline std::vector<std::string> read_strings(hid_t loc, const std::string& name) {
   H5 ds(H5Dopen2(loc, name.c_str(), H5P_DEFAULT), H5Dclose, "missing dataset " + name);
   H5 ft(H5Dget_type(ds), H5Tclose, "bad type of " + name);
-  if (H5Tget_class(ft) != H5T_STRING || H5Tis_variable_str(ft) > 0) throw std::runtime_error(name + " is not a fixed-length string dataset");
-  const size_t len = H5Tget_size(ft);
+  if (H5Tget_class(ft) != H5T_STRING) throw std::runtime_error(name + " is not a string dataset");
   H5 space(H5Dget_space(ds), H5Sclose, "bad dataspace of " + name);
   const hssize_t n = H5Sget_simple_extent_npoints(space);
   if (n < 0) throw std::runtime_error("bad dataspace of " + name);
+  if (H5Tis_variable_str(ft) > 0) {
+    H5 mt(H5Tcopy(H5T_C_S1), H5Tclose, "cannot create string type");
+    check(H5Tset_size(mt, H5T_VARIABLE), "cannot size string type");
+    check(H5Tset_cset(mt, H5Tget_cset(ft)), "cannot set the character set");  // HDF5 converts no ASCII <-> UTF-8
+    std::vector<char*> p((size_t)n, nullptr);
+    if (n > 0) check(H5Dread(ds, mt, H5S_ALL, H5S_ALL, H5P_DEFAULT, p.data()), "cannot read " + name);
+    std::vector<std::string> out((size_t)n);
+    for (size_t k = 0; k < out.size(); ++k) {
+      out[k] = p[k] ? p[k] : "";
+      H5free_memory(p[k]);
+    }
+    return out;
+  }
+  const size_t len = H5Tget_size(ft);
   std::vector<char> buf((size_t)n * len + 1, '\0');
   H5 mt = string_type(len);
+  check(H5Tset_cset(mt, H5Tget_cset(ft)), "cannot set the character set");
   if (n > 0) check(H5Dread(ds, mt, H5S_ALL, H5S_ALL, H5P_DEFAULT, buf.data()), "cannot read " + name);
   std::vector<std::string> out((size_t)n);
   for (size_t k = 0; k < out.size(); ++k) out[k] = std::string(buf.data() + k * len, strnlen(buf.data() + k * len, len));
@@ -192,7 +207,7 @@ template <class T> T get_attr(hid_t loc, const std::string& name) {
   check(H5Aread(a, H5Type<T>::mem(), &v), "cannot read attribute " + name);
   return v;
 }
-// Reads fixed-length and variable-length (h5py default) string attributes alike.
+// Reads fixed-length and variable-length (h5py default) string attributes alike, ASCII or UTF-8.
 inline std::string get_attr_string(hid_t loc, const std::string& name) {
   if (H5Aexists(loc, name.c_str()) <= 0) throw std::runtime_error("missing attribute " + name);
   H5 a(H5Aopen(loc, name.c_str(), H5P_DEFAULT), H5Aclose, "cannot open attribute " + name);
@@ -201,6 +216,7 @@ inline std::string get_attr_string(hid_t loc, const std::string& name) {
   if (H5Tis_variable_str(ft) > 0) {
     H5 mt(H5Tcopy(H5T_C_S1), H5Tclose, "cannot create string type");
     check(H5Tset_size(mt, H5T_VARIABLE), "cannot size string type");
+    check(H5Tset_cset(mt, H5Tget_cset(ft)), "cannot set the character set");  // HDF5 converts no ASCII <-> UTF-8
     char* p = nullptr;
     check(H5Aread(a, mt, &p), "cannot read attribute " + name);
     std::string s = p ? p : "";
@@ -210,6 +226,7 @@ inline std::string get_attr_string(hid_t loc, const std::string& name) {
   const size_t len = H5Tget_size(ft);
   std::vector<char> buf(len + 1, '\0');
   H5 mt = string_type(len);
+  check(H5Tset_cset(mt, H5Tget_cset(ft)), "cannot set the character set");
   check(H5Aread(a, mt, buf.data()), "cannot read attribute " + name);
   return std::string(buf.data(), strnlen(buf.data(), len));
 }
