@@ -280,7 +280,7 @@ const Case kCases[] = {
     {"Poisson ratio at -1", "j.toml", "[material]\nnu = -1.0\n", "run @FILE@", "key 'material.nu': must be in (-1, 0.5) (got -1.0)"},
     {"negative friction", "j.toml", "[material]\nmu = -0.2\n", "run @FILE@", "key 'material.mu': must be >= 0 (got -0.2)"},
     {"zero density", "j.toml", "[material]\ndensity = 0\n", "run @FILE@", "key 'material.density': must be > 0 (got 0.0)"},
-    {"integer for a number is fine, a boolean is not", "j.toml", "[material]\ndensity = true\n", "run @FILE@", "key 'material.density': expected a number"},
+    {"boolean for a number", "j.toml", "[material]\ndensity = true\n", "run @FILE@", "key 'material.density': expected a number"},
     {"negative wall modulus", "j.toml", "[walls]\nG = -1e9\n", "run @FILE@", "key 'walls.G': must be >= 0 (got -1e9)"},
     {"wall Poisson ratio", "j.toml", "[walls]\nnu = 0.6\n", "run @FILE@", "key 'walls.nu': must be in (-1, 0.5) (got 0.6)"},
     {"negative wall friction", "j.toml", "[walls]\nmu = -1.0\n", "run @FILE@", "key 'walls.mu': must be >= 0 (got -1.0)"},
