@@ -1,5 +1,7 @@
 #include "solver/crushing/crushing.hpp"
 
+#include <numeric>
+
 #include <algorithm>
 #include <cmath>
 
@@ -210,9 +212,13 @@ bool apply_fragment_mass_scaling(Simulation& sim, const CrushingSpec& c) {
 }
 
 double solid_mass(const Simulation& sim) {
+  // Summed in id order: the memory order (spatial sort) differs between a run and the same run resumed from a
+  // checkpoint, and a sum in memory order differed in its last bit (tests/cli_resume.sh found it).
+  std::vector<uint32_t> order(sim.p.size());
+  std::iota(order.begin(), order.end(), 0u);
+  std::sort(order.begin(), order.end(), [&](uint32_t a, uint32_t b) { return sim.p.id[a] < sim.p.id[b]; });
   double m = 0;
-  for (size_t k = 0; k < sim.p.size(); ++k)
-    m += sim.true_mass(k);
+  for (const uint32_t k : order) m += sim.true_mass(k);
   return m;
 }
 
