@@ -221,6 +221,11 @@ int run_job(const JobConfig& c, bool resume) {
   }
   // A state read from a checkpoint is handed over before anything is written (its errors are bad input).
   if (!c.checkpoint.empty() && phase.empty()) sim = prepare_specimen(c, &hist, &handover);
+  {  // the folder is made here so that a refusal names the job file's key and line
+    std::error_code ec;
+    std::filesystem::create_directories(c.output, ec);
+    if (ec) c.fail("job.output", "cannot create directory '" + c.output + "': " + ec.message());
+  }
   OutputFolder folder(c.output);  // the lock: a second writer is refused here
   folder.start(command_line(), c.source, c.kind, c.raw, resumed);
   if (!resume) std::filesystem::remove_all(c.output + "/resume");

@@ -17,10 +17,13 @@ struct State;
 
 struct GuardLimits {
   bool enabled = true;
-  // Pair or wall overlap / radius of the smaller grain. Hertz theory (paper eq 3) assumes U << R; the paper's
-  // states stay below U/R* = 0.06 at 31.5 MPa (verification/REPORT.md), and U/R* grows as sigma^(2/3), so 0.5 is
-  // reached only near 1 GPa mean stress, beyond any grain's strength: past it the grains interpenetrate (collapse).
-  double max_overlap = 0.5;
+  // Pair or wall overlap / radius of the smaller grain. Hertz theory (paper eq 3) assumes U << R, but crushing
+  // runs legitimately go far past it: fines below the comminution limit cannot break and are squeezed between
+  // large grains, and the fragments of a split under load are pressed into each other. Measured maxima (issue 15):
+  // 0.53 on the golden tiny crushing run to 45 MPa (two fragments of one 1->14 split), 0.46 on the small specimen
+  // along A-B-C (50 MPa). At 1.0 the smaller grain's centre has reached the other's surface: a collapse, not a
+  // soft contact (interpenetration of soft grains under 500 MPa passes it within a few thousand steps).
+  double max_overlap = 1.0;
   // Wall stress above which the specimen has collapsed [Pa]: 100 GPa, the order of the grains' own modulus.
   double max_stress = 1e11;
   // A copy of the state is kept at a passed check at most every snapshot_steps steps, as the last good state

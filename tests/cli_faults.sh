@@ -13,7 +13,8 @@ set +e; "$EXE" run "$T/job.toml" -o "$T/out" > "$T/stdout.txt" 2> "$T/stderr.txt
 [ $rc -eq 3 ] || fail "exit $rc, expected 3: $(tail -2 "$T/stderr.txt")"
 msg=$(grep '^crushprobe:' "$T/stderr.txt")
 [ "$(echo "$msg" | wc -l)" -eq 1 ] || fail "not one crushprobe line: $msg"
-echo "$msg" | grep -Eq 'run stopped: numerical blow-up at step [0-9]+ .*grains [0-9]+ and [0-9]+ overlap by' || fail "diagnosis: $msg"
+# the first guard to trip names the quantity: an overlap past the smaller radius, or the porosity it drives out of (0, 1)
+echo "$msg" | grep -Eq 'run stopped: numerical blow-up at step [0-9]+ \(t = [0-9.e+-]+ s\): (grains [0-9]+ and [0-9]+ overlap by [0-9.]+ of the smaller radius|porosity -?[0-9.e+-]+ outside \(0, 1\))' || fail "diagnosis: $msg"
 echo "$msg" | grep -q 'last good state (step [0-9]*) in' || fail "no last good state: $msg"
 "$EXE" table2 "$T/out/last_good.h5" > "$T/t2.txt" || fail "last_good.h5 does not read back"
 grep -q '"status": "failed"' "$T/out/run.json" || fail "run.json not failed"

@@ -15,6 +15,7 @@
 #include "solver/io/io_util.hpp"
 #include "solver/version.hpp"
 #include "solver/specimen.hpp"
+#include "tests/test_util.hpp"
 
 namespace fs = std::filesystem;
 using namespace cp;
@@ -189,7 +190,8 @@ TEST(Checkpoint, LammpsModeStateRestartsBitIdentical) {
   EXPECT_EQ(b.wall_set, a.wall_set);
   EXPECT_EQ(b.control[0].mode, AxisControl::Mode::Velocity);
   EXPECT_EQ(b.control[0].speed, 1e-4);
-  for (size_t k = 0; k < a.p.size(); ++k) EXPECT_EQ(b.mass(k), a.mass(k));
+  EXPECT_EQ(cp::testing::in_id_order(b, [&](size_t k) { return b.mass(k); }),
+            cp::testing::in_id_order(a, [&](size_t k) { return a.mass(k); }));
   for (int k = 0; k < 1000; ++k) {
     a.step();
     b.step();
@@ -208,6 +210,12 @@ std::string refusal(const fs::path& path) {
     return e.what();
   }
   return "";
+}
+
+// The memory index of the grain with this id. Checkpoints store grains in id order (row = rank of the id; here ids
+// are 0..n-1, so row = id), while memory follows the spatial sort.
+size_t ix(const Simulation& s, uint64_t id) {
+  return (size_t)(std::find(s.p.id.begin(), s.p.id.end(), id) - s.p.id.begin());
 }
 
 // A tiny loose specimen, initialised (dt set), with one pair and one wall history.
@@ -277,18 +285,18 @@ TEST(Checkpoint, ValidatedOnReadNamingTheField) {
     std::function<void(Simulation&)> apply;
   };
   const std::vector<Fault> faults = {
-      {"particles/x: not finite at row 3", [&](Simulation& s) { s.p.x[3].y() = nan; }},
-      {"particles/v: not finite at row 1", [&](Simulation& s) { s.p.v[1].x() = -inf; }},
-      {"particles/w: not finite at row 2", [&](Simulation& s) { s.p.w[2].z() = nan; }},
-      {"particles/f: not finite at row 0", [&](Simulation& s) { s.p.f[0].z() = inf; }},
-      {"particles/t: not finite at row 4", [&](Simulation& s) { s.p.t[4].x() = nan; }},
-      {"particles/r: must be finite and > 0 at row 5", [](Simulation& s) { s.p.r[5] = 0; }},
-      {"particles/r: must be finite and > 0 at row 6", [&](Simulation& s) { s.p.r[6] = nan; }},
-      {"particles/id: id 3 appears twice (rows 3 and 9)", [](Simulation& s) { s.p.id[9] = s.p.id[3]; }},
-      {"particles/mat: index -1 at row 7", [](Simulation& s) { s.p.mat[7] = -1; }},
-      {"particles/strength: must be finite and >= 0 at row 8", [&](Simulation& s) { s.p.strength[8] = nan; }},
-      {"particles/rho: must be finite and >= 0 at row 2", [](Simulation& s) { s.p.rho[2] = -1; }},
-      {"particles/gen: must be >= 0 at row 1", [](Simulation& s) { s.p.gen[1] = -2; }},
+      {"particles/x: not finite at row 3", [&](Simulation& s) { s.p.x[ix(s, 3)].y() = nan; }},
+      {"particles/v: not finite at row 1", [&](Simulation& s) { s.p.v[ix(s, 1)].x() = -inf; }},
+      {"particles/w: not finite at row 2", [&](Simulation& s) { s.p.w[ix(s, 2)].z() = nan; }},
+      {"particles/f: not finite at row 0", [&](Simulation& s) { s.p.f[ix(s, 0)].z() = inf; }},
+      {"particles/t: not finite at row 4", [&](Simulation& s) { s.p.t[ix(s, 4)].x() = nan; }},
+      {"particles/r: must be finite and > 0 at row 5", [](Simulation& s) { s.p.r[ix(s, 5)] = 0; }},
+      {"particles/r: must be finite and > 0 at row 6", [&](Simulation& s) { s.p.r[ix(s, 6)] = nan; }},
+      {"particles/id: id 3 appears twice (rows 3 and 4)", [](Simulation& s) { s.p.id[ix(s, 9)] = 3; }},
+      {"particles/mat: index -1 at row 7", [](Simulation& s) { s.p.mat[ix(s, 7)] = -1; }},
+      {"particles/strength: must be finite and >= 0 at row 8", [&](Simulation& s) { s.p.strength[ix(s, 8)] = nan; }},
+      {"particles/rho: must be finite and >= 0 at row 2", [](Simulation& s) { s.p.rho[ix(s, 2)] = -1; }},
+      {"particles/gen: must be >= 0 at row 1", [](Simulation& s) { s.p.gen[ix(s, 1)] = -2; }},
       {"materials/nu: must be in (-1, 0.5) (material 0)", [](Simulation& s) { s.materials[0].nu = 0.7; }},
       {"materials/density: must be finite and > 0", [&](Simulation& s) { s.materials[0].density = inf; }},
       {"wall_material/G: must be finite and >= 0", [](Simulation& s) { s.wall_material.G = -1; }},
@@ -301,8 +309,8 @@ TEST(Checkpoint, ValidatedOnReadNamingTheField) {
       {"state/control_target: must be finite (axis z)", [&](Simulation& s) { s.control[2].target = nan; }},
       {"state/time: must be finite and >= 0", [&](Simulation& s) { s.time = nan; }},
       {"state/dt: ", [](Simulation& s) { s.dt *= 200; }},  // issue 15: a checkpoint with dt x 200 gave NaN rows
-      {"contacts/pair_id_hi: row 0 names grain id 77777", [](Simulation& s) { s.import_pair_histories({{s.p.id[0], 77777, Vec3(1e-9, 0, 0)}}); }},
-      {"contacts/pair_id_lo: row 0 is not below pair_id_hi", [](Simulation& s) { s.import_pair_histories({{s.p.id[4], s.p.id[1], Vec3(1e-9, 0, 0)}}); }},
+      {"contacts/pair_id_hi: row 0 names grain id 77777", [](Simulation& s) { s.import_pair_histories({{s.p.id[ix(s, 0)], 77777, Vec3(1e-9, 0, 0)}}); }},
+      {"contacts/pair_id_lo: row 0 is not below pair_id_hi", [](Simulation& s) { s.import_pair_histories({{s.p.id[ix(s, 4)], s.p.id[ix(s, 1)], Vec3(1e-9, 0, 0)}}); }},
       {"contacts/pair_id_lo: the pair (0, 1) appears twice",
        [](Simulation& s) { s.import_pair_histories({{0, 1, Vec3(1e-9, 0, 0)}, {0, 1, Vec3(2e-9, 0, 0)}}); }},
       {"contacts/pair_shear: not finite at row 0", [&](Simulation& s) { s.import_pair_histories({{0, 1, Vec3(0, nan, 0)}}); }},
@@ -343,7 +351,7 @@ TEST(Checkpoint, H5pyStringsAreRead) {
   {
     const hid_t f = H5Fopen(ck.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
     ASSERT_GE(f, 0);
-    for (const char* n : {"format", "crushprobe_version", "date", "command"}) rewrite_as_h5py(f, n, false);
+    for (const char* n : {"format", "crushprobe_version", "command"}) rewrite_as_h5py(f, n, false);
     const hid_t prov = H5Gopen2(f, "provenance", H5P_DEFAULT), solver = H5Gopen2(f, "solver", H5P_DEFAULT),
                 mats = H5Gopen2(f, "materials", H5P_DEFAULT), state = H5Gopen2(f, "state", H5P_DEFAULT);
     rewrite_as_h5py(prov, "config", false);
@@ -356,7 +364,8 @@ TEST(Checkpoint, H5pyStringsAreRead) {
   }
   Simulation b;
   ASSERT_NO_THROW(read_checkpoint(b, ck.string())) << refusal(ck);
-  EXPECT_EQ(b.p.x, a.p.x);
+  EXPECT_EQ(cp::testing::in_id_order(b, [&](size_t k) { return b.p.x[k]; }),
+            cp::testing::in_id_order(a, [&](size_t k) { return a.p.x[k]; }));
   EXPECT_EQ(b.materials[0].name, a.materials[0].name);
   EXPECT_EQ(b.prm.contact_law, a.prm.contact_law);
   EXPECT_EQ(b.control[2].mode, a.control[2].mode);

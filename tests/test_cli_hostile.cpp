@@ -392,7 +392,7 @@ const Case kCases[] = {
     {"checkpoint: infinite velocity", "", "", "table2 @DIR@/inf_v.h5", "cannot read checkpoint: particles/v: not finite at row 4"},
     {"checkpoint: NaN spin", "", "", "table2 @DIR@/nan_w.h5", "cannot read checkpoint: particles/w: not finite at row 5"},
     {"checkpoint: negative radius", "", "", "table2 @DIR@/neg_r.h5", "@DIR@/neg_r.h5: cannot read checkpoint: particles/r: must be finite and > 0 at row 6"},
-    {"checkpoint: duplicate ids", "", "", "table2 @DIR@/dup_id.h5", "cannot read checkpoint: particles/id: id 2 appears twice (rows 2 and 7)"},
+    {"checkpoint: duplicate ids", "", "", "table2 @DIR@/dup_id.h5", "cannot read checkpoint: particles/id: id 2 appears twice (rows 2 and 3)"},  // written in id order: the two rows are adjacent
     {"checkpoint: material index", "", "", "table2 @DIR@/bad_mat.h5", "cannot read checkpoint: particles/mat: index 5 at row 8"},
     {"checkpoint: negative strength", "", "", "table2 @DIR@/neg_strength.h5", "cannot read checkpoint: particles/strength: must be finite and >= 0 at row 9"},
     {"checkpoint: negative modulus", "", "", "table2 @DIR@/neg_G.h5", "cannot read checkpoint: materials/G: must be finite and > 0 (material 0) (got -3000000000)"},

@@ -242,7 +242,7 @@ TEST(Handover, FileSettingsApplyOrAreRefusedNeverDropped) {
     EXPECT_EQ(h.sim.prm.damping, s.prm.damping);
     EXPECT_EQ(h.sim.materials[0].mu, 0.35);
     EXPECT_EQ(h.sim.dt, s.dt);
-    EXPECT_EQ(h.sim.p.strength, s.p.strength);
+    EXPECT_EQ(cp::testing::strengths_by_id(h.sim), cp::testing::strengths_by_id(s));
   }
   {  // set: applied and recorded; the time step follows the modulus
     const HandedOver h = open_checkpoint(ck, settings("[solver]\ndamping = 0.3\n[material]\nG = 6e9\n" + law));
@@ -268,7 +268,7 @@ TEST(Handover, FileSettingsApplyOrAreRefusedNeverDropped) {
     Simulation fresh = s;
     std::fill(fresh.p.strength.begin(), fresh.p.strength.end(), 0.0);
     CrushModel(cp::testing::test_crush_params(8e8)).assign_strengths(fresh);
-    EXPECT_EQ(h.sim.p.strength, fresh.p.strength);
+    EXPECT_EQ(cp::testing::strengths_by_id(h.sim), cp::testing::strengths_by_id(fresh));
   }
   EXPECT_THROW(open_checkpoint((dir / "none.h5").string(), settings("")), InputError);
   fs::remove_all(dir);

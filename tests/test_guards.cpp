@@ -87,7 +87,6 @@ TEST(Guards, InterpenetratingGrainsAreACollapse) {
   Simulation s = base();
   s.p.x[5] = s.p.x[6] + Vec3(0.2 * s.p.r[6], 0, 0);  // centres closer than either radius
   s.mark_topology_changed();
-  s.guard.max_overlap = 0.5;
   const RunFault f = fault_of(s, 50, 1);  // checked after the first step, before the grains fly apart
   EXPECT_EQ(f.quantity, "overlap") << f.what();
 }

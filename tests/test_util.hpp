@@ -1,5 +1,9 @@
 // Shared fixtures for the tests: small confined specimens made the same way as the product makes them.
 #pragma once
+#include <algorithm>
+#include <numeric>
+#include <vector>
+
 #include "solver/crushing/crushing.hpp"
 #include "solver/specimen.hpp"
 
@@ -33,6 +37,21 @@ inline Simulation confined_specimen(size_t n = 300, double pressure = 1e6, uint6
   Simulation sim = generated_specimen(spec, grains);
   confine(sim, legacy_confinement(pressure, hold_steps), 100);
   return sim;
+}
+
+// Per-grain values in id order: checkpoints store grains in id order while memory order follows the spatial
+// sort, so states are compared grain by grain through their ids, never by memory position.
+template <class F> auto in_id_order(const Simulation& s, F value) {
+  std::vector<size_t> o(s.p.size());
+  std::iota(o.begin(), o.end(), size_t{0});
+  std::sort(o.begin(), o.end(), [&](size_t i, size_t j) { return s.p.id[i] < s.p.id[j]; });
+  std::vector<decltype(value(size_t{0}))> out;
+  out.reserve(o.size());
+  for (const size_t k : o) out.push_back(value(k));
+  return out;
+}
+inline std::vector<double> strengths_by_id(const Simulation& s) {
+  return in_id_order(s, [&](size_t k) { return s.p.strength[k]; });
 }
 
 }  // namespace cp::testing
