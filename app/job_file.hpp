@@ -53,6 +53,7 @@ struct JobConfig {
   CalibrationSpec calib;
   std::string calib_targets;      // [calibration] targets: the targets file, resolved against the job file's folder
   std::string raw;                // the file's text (recorded in outputs)
+  std::string command;            // the command line that started the run (run_job sets it; checkpoints record it)
   std::map<std::string, int> set; // the keys the file sets, with their lines
   std::vector<std::string> warnings;  // implausible values (printed by the CLI)
 

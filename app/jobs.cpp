@@ -138,7 +138,7 @@ static void write_crush_events(const CrushModel& m, const std::string& stem) {
 }
 
 static std::map<std::string, std::string> provenance(const JobConfig& c, const std::string& handover = "") {
-  std::map<std::string, std::string> p{{"job_source", c.source}, {"job_kind", c.kind}, {"config", c.raw}};
+  std::map<std::string, std::string> p{{"job_source", c.source}, {"job_kind", c.kind}, {"config", c.raw}, {"command", c.command}};
   if (!handover.empty()) p["state_handover"] = handover;
   return p;
 }
@@ -181,8 +181,8 @@ static int run_triaxial_job(const JobConfig& c) {
 namespace {
 // Resume phases (issue 15): <output>/resume/phase names the last phase whose state and outputs are complete:
 // "prepared" (resume/prepared.h5 and history.csv: the confined or handed-over specimen) or "initial"
-// (initial.h5 and every output written before the probes). A resumed run continues from there; the runs are
-// deterministic, so it writes the same bytes an uninterrupted run would.
+// (the probes' initial state, initial_state_path(), and every output written before the probes). A resumed run
+// continues from there; the runs are deterministic, so it writes the same bytes an uninterrupted run would.
 std::string read_phase(const std::string& dir) {
   std::ifstream in(dir + "/resume/phase");
   std::string p;
@@ -193,6 +193,12 @@ void write_phase(const std::string& dir, const std::string& phase) {
   std::filesystem::create_directories(dir + "/resume");
   io::write_text_atomic(dir + "/resume/phase", phase + "\n", "resume phase");
 }
+// The checkpoint of the probes' initial state: an envelope probed at a point of its oedometric path starts from
+// that point's checkpoint (point_<X>.h5, written by the path: the same state, so no copy); any other envelope from
+// initial.h5.
+std::string initial_state_path(const JobConfig& c) {
+  return c.oedometer ? c.output + "/point_" + c.oedo.probe_at + ".h5" : c.output + "/initial.h5";
+}
 std::string handover_of(const std::string& checkpoint) {
   const auto prov = read_checkpoint_provenance(checkpoint);
   return prov.count("state_handover") ? prov.at("state_handover") : "";
@@ -202,8 +208,31 @@ int run_job_phases(const JobConfig& c, Simulation& sim, HistoryWriter& hist, std
                    double t0);
 }  // namespace
 
-int run_job(const JobConfig& c, bool resume) {
+int report_error(const std::exception& e) {
+  if (dynamic_cast<const InputError*>(&e)) {
+    fmt::print(stderr, "crushprobe: error: {}\n", e.what());
+    return 2;
+  }
+  if (dynamic_cast<const RunFault*>(&e)) {
+    fmt::print(stderr, "crushprobe: run stopped: {}\n", e.what());
+    return 3;
+  }
+  if (const auto* i = dynamic_cast<const Interrupted*>(&e)) {
+    fmt::print(stderr, "crushprobe: {}; rerun the same command to resume\n", e.what());
+    return 128 + i->signal;
+  }
+  fmt::print(stderr, "crushprobe: internal error: {}\n", e.what());
+  return 1;
+}
+
+int run_job(const JobConfig& job, bool resume) {
   const double t0 = now_s();
+  JobConfig cfg = job;
+  // The command that started the run, recorded in its checkpoints: a resumed run keeps the original one (run.json),
+  // so that it writes the bytes of an uninterrupted run.
+  cfg.command = resume ? manifest_command(cfg.output) : command_line();
+  if (cfg.command.empty()) cfg.command = command_line();
+  const JobConfig& c = cfg;
   HistoryWriter hist(c.output + "/history", c.solver.density_scale);
   std::string handover;
   Simulation sim;
@@ -227,41 +256,50 @@ int run_job(const JobConfig& c, bool resume) {
     if (ec) c.fail("job.output", "cannot create directory '" + c.output + "': " + ec.message());
   }
   OutputFolder folder(c.output);  // the lock: a second writer is refused here
-  folder.start(command_line(), c.source, c.kind, c.raw, resumed);
+  folder.start(c.command, c.source, c.kind, c.raw, resumed);
   if (!resume) std::filesystem::remove_all(c.output + "/resume");
   const RunLog log(c.output);  // everything printed from here on is also in <output>/log.crushprobe
-  log_banner(command_line(), c.source, c.threads);
-  if (const int n = folder.remove_stale_temporaries()) fmt::print(stderr, "[output] removed {} temporaries of a killed run\n", n);
-  if (resume) fmt::print(stderr, "[resume] {} (resume {} of this folder)\n", phase.empty() ? "from the start" : "from phase " + phase, resumed);
   OutputFolder& out = folder;
+  // From here on every error is reported while the log is open (issue 16: the log holds the run's last line too),
+  // with the exit codes of main().
   try {
-    const int rc = c.kind == "triaxial" ? run_triaxial_job(c) : run_job_phases(c, sim, hist, handover, phase, t0);
-    if (rc == 0) std::filesystem::remove_all(c.output + "/resume");
-    out.finish(rc == 0 ? "complete" : "failed", rc == 0 ? "" : "the run stopped early (see log.crushprobe)");
-    return rc;
-  } catch (RunFault& f) {
-    std::string msg = f.what();
-    if (f.last_good) {
-      std::vector<std::pair<std::string, std::vector<double>>> extra;
-      if (!f.last_good_hook.empty()) extra.push_back({"crushing", f.last_good_hook});
-      auto prov = provenance(c, handover);
-      prov["fault"] = msg;
-      write_checkpoint(*f.last_good, c.output + "/last_good.h5", prov, extra);
-      msg += fmt::format("; last good state (step {}) in {}/last_good.h5", f.last_good->step_count, c.output);
+    try {
+      log_banner(command_line(), c.source, c.threads);
+      if (const int n = folder.remove_stale_temporaries()) fmt::print(stderr, "[output] removed {} temporaries of a killed run\n", n);
+      if (resume)
+        fmt::print(stderr, "[resume] {} (resume {} of this folder)\n", phase.empty() ? "from the start" : "from phase " + phase, resumed);
+      const int rc = c.kind == "triaxial" ? run_triaxial_job(c) : run_job_phases(c, sim, hist, handover, phase, t0);
+      if (rc == 0) std::filesystem::remove_all(c.output + "/resume");
+      out.finish(rc == 0 ? "complete" : "failed", rc == 0 ? "" : "the run stopped early (see log.crushprobe)");
+      return rc;
+    } catch (RunFault& f) {
+      std::string msg = f.what();
+      if (f.last_good) {
+        std::vector<CheckpointArray> extra;
+        if (!f.last_good_hook.empty()) extra.push_back(CrushModel::saved_array(f.last_good_hook));
+        auto prov = provenance(c, handover);
+        prov["fault"] = msg;
+        write_checkpoint(*f.last_good, c.output + "/last_good.h5", prov, extra);
+        msg += fmt::format("; last good state (step {}) in {}/last_good.h5", f.last_good->step_count, c.output);
+      }
+      out.finish("failed", msg);
+      fmt::print(stderr, "crushprobe: run stopped: {}; outputs in {} marked failed (run.json)\n", msg, c.output);
+      return 3;
+    } catch (const Interrupted& e) {
+      const std::string how = "crushprobe run --resume " + c.output;
+      const std::string from = read_phase(c.output);
+      out.finish("incomplete", e.what(), how);
+      fmt::print(stderr, "crushprobe: {}; outputs in {} marked incomplete; resume with: {} (continues from {})\n", e.what(), c.output,
+                 how, from.empty() ? "the start" : "phase " + from);
+      return 128 + e.signal;
     }
-    out.finish("failed", msg);
-    fmt::print(stderr, "crushprobe: run stopped: {}; outputs in {} marked failed (run.json)\n", msg, c.output);
-    return 3;
-  } catch (const Interrupted& e) {
-    const std::string how = "crushprobe run --resume " + c.output;
-    const std::string from = read_phase(c.output);
-    out.finish("incomplete", e.what(), how);
-    fmt::print(stderr, "crushprobe: {}; outputs in {} marked incomplete; resume with: {} (continues from {})\n", e.what(), c.output,
-               how, from.empty() ? "the start" : "phase " + from);
-    return 128 + e.signal;
   } catch (const std::exception& e) {
-    out.finish("failed", e.what());
-    throw;
+    try {
+      out.finish("failed", e.what());
+    } catch (const std::exception&) {
+      // the manifest cannot be written either: the error to report is the first one
+    }
+    return report_error(e);
   }
 }
 
@@ -272,9 +310,9 @@ int run_job_phases(const JobConfig& c, Simulation& sim, HistoryWriter& hist, std
   EnvelopeSpec es = c.envelope;
   const bool from_initial = phase == "initial" && c.kind == "envelope";
   if (from_initial) {
-    read_checkpoint(sim, c.output + "/initial.h5");
+    read_checkpoint(sim, initial_state_path(c));
     sim.init();
-    handover = handover_of(c.output + "/initial.h5");
+    handover = handover_of(initial_state_path(c));
     hist.load_csv();
   } else if (phase == "prepared") {
     read_checkpoint(sim, c.output + "/resume/prepared.h5");
@@ -295,7 +333,7 @@ int run_job_phases(const JobConfig& c, Simulation& sim, HistoryWriter& hist, std
   std::unique_ptr<CrushModel> crush;
   if (c.crushing.enabled) {
     crush = std::make_unique<CrushModel>(c.crushing.params);
-    const std::string from = from_initial ? c.output + "/initial.h5" : c.checkpoint;
+    const std::string from = from_initial ? initial_state_path(c) : c.checkpoint;
     if (!from.empty()) {
       try {
         crush->restore(read_checkpoint_extra(from, "crushing"));
@@ -376,9 +414,11 @@ int run_job_phases(const JobConfig& c, Simulation& sim, HistoryWriter& hist, std
   // envelope
   if (!from_initial) {
     hist.write();
-    std::vector<std::pair<std::string, std::vector<double>>> extra;
-    if (crush) extra.push_back({"crushing", crush->save()});
-    write_checkpoint(sim, c.output + "/initial.h5", provenance(c, handover), extra);
+    if (!c.oedometer) {  // else the probed point's checkpoint is the initial state (initial_state_path)
+      std::vector<CheckpointArray> extra;
+      if (crush) extra.push_back(CrushModel::saved_array(crush->save()));
+      write_checkpoint(sim, initial_state_path(c), provenance(c, handover), extra);
+    }
     write_phase(c.output, "initial");
   }
   sim.prm.threads = 1;
@@ -466,7 +506,8 @@ int run_job_phases(const JobConfig& c, Simulation& sim, HistoryWriter& hist, std
              (now_s() - tp) / nprobes, now_s() - t0);
   if (plot_figure("plot_envelope.py", {c.output + "/envelope.csv", c.output + "/envelope.png"}))
     fmt::print("wrote {}/envelope.png\n", c.output);
-  fmt::print("wrote {}/envelope.csv, envelope.h5, envelope_summary.csv, initial.h5, history.csv\n", c.output);
+  fmt::print("wrote {}/envelope.csv, envelope.h5, envelope_summary.csv, history.csv; the probes' initial state is {}\n", c.output,
+             initial_state_path(c));
   return 0;
 }
 

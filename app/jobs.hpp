@@ -1,6 +1,7 @@
 // The jobs the crushprobe program runs (one per [job].kind), shared by the CLI subcommands.
 #pragma once
 #include <cstdint>
+#include <exception>
 #include <string>
 #include <vector>
 
@@ -30,7 +31,12 @@ Simulation prepare_specimen(const JobConfig& c, class HistoryWriter* hist, std::
 // Runs a job into c.output (locked, with a run.json manifest, app/output_folder.hpp). Exit codes: 0, 3 (a run-time
 // fault: a blow-up, or a path stopped by an avalanche), 128 + signal (interrupted; resumable). resume: continue
 // the run in c.output from its last completed phase.
+// Every error after the run log has opened is reported (report_error) while the log still copies stderr, and
+// returned as its exit code: the log's last line is the run's last line.
 int run_job(const JobConfig& c, bool resume = false);
+// The one line main() prints for an error that ends a command, and its exit code: InputError 2 ("crushprobe:
+// error: ..."), RunFault 3, Interrupted 128 + signal, anything else 1 ("crushprobe: internal error: ...").
+int report_error(const std::exception& e);
 // The Table-2 row label: the preset, or for a job started from a checkpoint the preset whose N0 it has.
 std::string specimen_label(const JobConfig& c, uint64_t n0);
 int run_calibrate(const JobConfig& c);

@@ -176,17 +176,7 @@ int main(int argc, char** argv) {
     if (run_threads->count()) c.threads = c.solver.threads = c.envelope.threads = threads;
     if (run_output->count()) c.output = output;
     return cp::run_job(c);
-  } catch (const cp::InputError& e) {
-    fmt::print(stderr, "crushprobe: error: {}\n", e.what());
-    return 2;
-  } catch (const cp::RunFault& e) {
-    fmt::print(stderr, "crushprobe: run stopped: {}\n", e.what());
-    return 3;
-  } catch (const cp::Interrupted& e) {
-    fmt::print(stderr, "crushprobe: {}; rerun the same command to resume\n", e.what());
-    return 128 + e.signal;
   } catch (const std::exception& e) {
-    fmt::print(stderr, "crushprobe: internal error: {}\n", e.what());
-    return 1;
+    return cp::report_error(e);  // one line: exit 2 bad input, 3 a run stopped, 128 + signal, 1 internal
   }
 }

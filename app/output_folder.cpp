@@ -181,15 +181,38 @@ std::string manifest_status(const std::string& dir) {
   return std::regex_search(s, m, re) ? m[1].str() : "";
 }
 
-std::string manifest_job_file(const std::string& dir) {
-  static const std::regex re(R"re("job_file": "((?:[^"\\]|\\.)*)")re");
+namespace {
+// The string value of `key` in <dir>/run.json ("" if absent), JSON escapes undone.
+std::string manifest_string(const std::string& dir, const std::string& key, bool* found = nullptr) {
+  const std::regex re("\"" + key + R"re(": "((?:[^"\\]|\\.)*)")re");
   std::smatch m;
   const std::string s = slurp(dir + "/run.json");
-  if (!std::regex_search(s, m, re)) return dir + "/job.toml";
+  if (found) *found = false;
+  if (!std::regex_search(s, m, re)) return "";
+  if (found) *found = true;
   std::string out, v = m[1].str();
-  for (size_t k = 0; k < v.size(); ++k) out += (v[k] == '\\' && k + 1 < v.size()) ? v[++k] : v[k];
+  for (size_t k = 0; k < v.size(); ++k) {
+    if (v[k] != '\\' || k + 1 >= v.size()) {
+      out += v[k];
+      continue;
+    }
+    const char e = v[++k];
+    if (e == 'n') out += '\n';
+    else if (e == 't') out += '\t';
+    else if (e == 'u' && k + 4 < v.size()) out += (char)std::stoi(v.substr(k + 1, 4), nullptr, 16), k += 4;
+    else out += e;
+  }
   return out;
 }
+}  // namespace
+
+std::string manifest_job_file(const std::string& dir) {
+  bool found = false;
+  std::string f = manifest_string(dir, "job_file", &found);
+  return found ? f : dir + "/job.toml";
+}
+
+std::string manifest_command(const std::string& dir) { return manifest_string(dir, "command"); }
 
 std::string manifest_config(const std::string& dir, int* resumed) {
   const std::string p = dir + "/job.toml";

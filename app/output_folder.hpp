@@ -2,7 +2,8 @@
 // killed run are removed; a manifest, run.json, says what the folder holds and whether it is complete.
 //
 // run.json (written atomically at the start with status "running" and again at the end):
-//   format "crushprobe-run", format_version, command, crushprobe_version, job_file, kind, config (the job text),
+//   format "crushprobe-run", format_version, command (the command line that started the run: a resume keeps it;
+//   each invocation's own is in log.crushprobe), crushprobe_version, job_file, kind, config (the job text),
 //   started / ended (UTC, ISO 8601), status complete | incomplete | failed | running, message, resume (the
 //   command that continues an incomplete or failed run), resumed (how many times it was resumed), and files:
 //   every other file under the folder with its size and CRC-32 (zlib), in path order.
@@ -47,6 +48,9 @@ std::string manifest_config(const std::string& dir, int* resumed = nullptr);
 // The job file named in <dir>/run.json (a resumed run keeps it: its outputs record the same job source);
 // <dir>/job.toml when there is none.
 std::string manifest_job_file(const std::string& dir);
+
+// The command recorded in <dir>/run.json ("" when there is none).
+std::string manifest_command(const std::string& dir);
 
 // The command line of this process, for manifests and logs (set once by main).
 void set_command_line(int argc, char** argv);

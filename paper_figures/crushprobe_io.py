@@ -3,9 +3,9 @@
     import crushprobe_io as cio
     t = cio.read_table("out/envelope")          # pandas DataFrame; t.attrs["units"][col], t.attrs["attributes"]
     d, attrs = cio.read_array("out/envelope.csv")   # numpy structured array and the table's attributes
-    h = cio.read_history("out/history.csv")     # history.csv: units in its column names ("sz [Pa]")
+    h = cio.read_history("out/history.csv")     # history.csv (a table; before issue 16: units in its names, "sz [Pa]")
 
-A result table (probes/results_table.cpp) is <stem>.csv (one header line), <stem>.json (attributes, and each
+A result table (solver/io/results_table.cpp) is <stem>.csv (one header line), <stem>.json (attributes, and each
 column's unit, type and meaning: docs/outputs.md) and <stem>.h5. Tables written before format 2 carried their
 attributes as '# key: value' lines above the header; both are read."""
 import json
@@ -69,9 +69,12 @@ def read_table(path):
 
 
 def read_history(path):
-    """pandas DataFrame of history.csv with the units taken out of the column names into attrs['units']."""
+    """pandas DataFrame of history.csv with attrs['units']: a results table since issue 16 (read_table); before it,
+    a '#' provenance line and the units in the column names ("sz [Pa]"), taken out into attrs['units']."""
     import pandas as pd
-    t = pd.read_csv(path)
+    if _preamble_lines(_stem(path) + ".csv") == 0:
+        return read_table(path)
+    t = pd.read_csv(_stem(path) + ".csv", comment=None, skiprows=1)
     units = {}
     names = []
     for c in t.columns:

@@ -1,7 +1,7 @@
 """Shared helpers of the paper_figures scripts (not a figure): reading crushprobe's results tables, Rendulic
 angles, the truncated-cosine fit model and the response-envelope drawing used by Fig. 6 and Fig. 17.
 
-crushprobe's tables (probes/results_table.cpp, docs/outputs.md) are read by crushprobe_io.py: a CSV with one
+crushprobe's tables (solver/io/results_table.cpp, docs/outputs.md) are read by crushprobe_io.py: a CSV with one
 header line (values %.17g, NaN as 'nan') and a JSON sidecar with the attributes and units."""
 import math
 import os

@@ -21,7 +21,7 @@ SQ2 = math.sqrt(2.0)
 def write_table(path, attrs, cols):
     os.makedirs(os.path.dirname(path), exist_ok=True)
     n = len(next(iter(cols.values())))
-    # as probes/results_table.cpp writes format 2: one header line, the attributes in a JSON sidecar
+    # as solver/io/results_table.cpp writes format 2: one header line, the attributes in a JSON sidecar
     with open(path[:-4] + ".json", "w", encoding="utf-8") as f:
         json.dump({"attributes": dict(attrs, format="crushprobe-table", format_version="2"),
                    "columns": [{"name": c, "unit": "", "type": "float64", "description": ""} for c in cols]}, f)

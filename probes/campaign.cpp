@@ -176,7 +176,7 @@ void prepare_states(const Campaign& c) {
     fmt::print(stderr, "[campaign] state {}: confined to {:.4g} Pa ({} / {})\n", s.name, c.confinement.pressure, cr.compaction.reason,
                cr.hold.reason);
     apply_fragment_mass_scaling(sim, c.crushing);
-    std::vector<std::pair<std::string, std::vector<double>>> extra;
+    std::vector<CheckpointArray> extra;
     if (q.radial) {
       std::optional<CrushModel> crush;
       if (c.crushing.enabled) {
@@ -187,7 +187,7 @@ void prepare_states(const Campaign& c) {
       sim.hook = nullptr;
       fmt::print(stderr, "[campaign] state {}: radial path eta {} -> p {:.4g} Pa, q/p {:.3f}, I_G {:.4f} ({}, {} increments)\n",
                  s.name, q.path.eta, rr.p, rr.q / rr.p, rr.grading_index, rr.reason, rr.increments);
-      if (crush) extra.push_back({"crushing", crush->save()});
+      if (crush) extra.push_back(CrushModel::saved_array(crush->save()));
     }
     std::error_code ec;
     fs::create_directories(fs::path(s.checkpoint).parent_path(), ec);

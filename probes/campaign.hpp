@@ -12,7 +12,7 @@
 
 #include "probes/methods.hpp"
 #include "probes/paths.hpp"
-#include "probes/results_table.hpp"
+#include "solver/io/results_table.hpp"
 #include "solver/specimen.hpp"
 
 namespace cp {

@@ -7,7 +7,7 @@
 #include <vector>
 
 #include "probes/probe.hpp"
-#include "probes/results_table.hpp"
+#include "solver/io/results_table.hpp"
 
 namespace cp {
 

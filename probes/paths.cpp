@@ -162,8 +162,8 @@ std::vector<OedometerPoint> run_oedometer(Simulation& sim, CrushModel* crush, co
     OedometerPoint p;
     p.name = o.names[k];
     p.checkpoint = out + "/point_" + p.name + ".h5";
-    std::vector<std::pair<std::string, std::vector<double>>> extra;
-    if (crush) extra.push_back({"crushing", crush->save()});
+    std::vector<CheckpointArray> extra;
+    if (crush) extra.push_back(CrushModel::saved_array(crush->save()));
     std::map<std::string, std::string> prov = provenance;
     prov["point"] = p.name;
     write_checkpoint(sim, p.checkpoint, prov, extra);

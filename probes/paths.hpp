@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "probes/results_table.hpp"
+#include "solver/io/results_table.hpp"
 #include "solver/crushing/crushing.hpp"
 
 namespace cp {

@@ -10,7 +10,7 @@
 #include <string>
 #include <vector>
 
-#include "probes/results_table.hpp"
+#include "solver/io/results_table.hpp"
 #include "solver/specimen.hpp"
 
 namespace cp {

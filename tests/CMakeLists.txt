@@ -80,6 +80,9 @@ add_test(NAME cli_outputs COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_outputs.s
 set_tests_properties(cli_outputs PROPERTIES LABELS integration TIMEOUT 600)
 add_test(NAME cli_resume COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_resume.sh $<TARGET_FILE:crushprobe>)
 set_tests_properties(cli_resume PROPERTIES LABELS integration TIMEOUT 900)
+# A job's LAMMPS dump rerun by Debian's lmp (skips without it): label lammps, as the other LAMMPS comparisons.
+add_test(NAME lammps_rerun COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/lammps_rerun.sh $<TARGET_FILE:crushprobe>)
+set_tests_properties(lammps_rerun PROPERTIES LABELS lammps SKIP_RETURN_CODE 77 TIMEOUT 300)
 add_test(NAME cli_faults COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_faults.sh $<TARGET_FILE:crushprobe>)
 set_tests_properties(cli_faults PROPERTIES LABELS integration TIMEOUT 300)
 add_test(NAME cli_calibrate COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_calibrate.sh $<TARGET_FILE:crushprobe>)

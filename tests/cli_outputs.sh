@@ -1,8 +1,12 @@
 #!/usr/bin/env bash
-# Outputs of a real job (issue 16): the tiny crushing run of tests/golden/crushing.toml with an [output] section
+# Outputs of real jobs (issue 16): the tiny crushing run of tests/golden/crushing.toml with an [output] section
 # writes log.crushprobe (banner, stage lines, summary) and frame series of its path that meshio (ParaView's
 # format) and the LAMMPS dump reader take; the results are the same as without [output] (compared by the golden
-# test on the same job). Usage: cli_outputs.sh CRUSHPROBE
+# test on the same job). A tiny crushing envelope at a point of its oedometric path (tests/golden/probe.toml with
+# 2 directions) with output.probe_frames writes every probe's particle and contact series, read back with meshio.
+# Every table and HDF5 file of both folders describes itself (tests/check_outputs.py: every column in
+# docs/outputs.md with its type and unit, units and descriptions on every dataset), and the envelope's initial
+# state is its point's checkpoint (point_A.h5, no initial.h5 copy). Usage: cli_outputs.sh CRUSHPROBE
 set -euo pipefail
 EXE="$1"
 SRC="$(cd "$(dirname "$0")/.." && pwd)"
@@ -34,4 +38,44 @@ assert all(len(meshio.read(os.path.join(d, f)).cells[0].data) > 0 for f in c)
 assert len(meshio.read(os.path.join(d, "path_events.vtu")).points) > 0
 print(f"frames ok: {len(p)} particle frames ({n[0]} -> {n[-1]} grains), {len(c)} contact frames, {dumps} dump frames")
 PY
-echo "ok: log and frames"
+
+# The envelope with probe frames.
+{ sed 's/^directions = 4/directions = 2/' "$SRC/tests/golden/probe.toml"
+  printf '\n[output]\nparticle_interval = 1000\ncontact_interval = 1000\nprobe_frames = true\n'; } > "$T/env.toml"
+grep -q '^directions = 2' "$T/env.toml" || fail "job edit"
+"$EXE" run "$T/env.toml" -o "$T/env" > "$T/env.out" 2> "$T/env.err" || fail "envelope run failed: $(tail -3 "$T/env.err")"
+[ -e "$T/env/point_A.h5" ] || fail "no point_A.h5"
+[ ! -e "$T/env/initial.h5" ] || fail "initial.h5 written beside point_A.h5 (a copy of the same state)"
+grep -q "the probes' initial state is $T/env/point_A.h5" "$T/env.out" || fail "the summary does not name the initial state"
+/usr/bin/python3 - "$T/env/frames" <<'PY' || fail "probe frame series unreadable"
+import glob, os, sys, xml.etree.ElementTree as ET
+import meshio
+import numpy as np
+d = sys.argv[1]
+def files(pvd):
+    return [x.get("file") for x in ET.parse(pvd).getroot().iter("DataSet")]
+def dump_counts(path):
+    lines = open(path).read().split("\n")
+    return [int(lines[k + 1]) for k, s in enumerate(lines) if s.startswith("ITEM: NUMBER OF")]
+probes = sorted(glob.glob(os.path.join(d, "probe_*_contacts.pvd")))
+tags = {os.path.basename(p)[: -len("_contacts.pvd")] for p in probes}
+# 2 directions + DC, each in the three models
+assert len(probes) == 9 and all(t.rsplit("_", 1)[1] in ("reference", "noncrushable", "elastic") for t in tags), sorted(tags)
+frames = 0
+for stem in sorted(tags):
+    c = files(os.path.join(d, stem + "_contacts.pvd"))
+    n = dump_counts(os.path.join(d, stem + "_contacts.dump"))
+    assert len(c) >= 1 and len(c) == len(n), (stem, len(c), len(n))
+    for f, k in zip(c, n):
+        m = meshio.read(os.path.join(d, f))
+        lines = [b for b in m.cells if b.type == "line"]
+        assert len(lines) == 1 and len(lines[0].data) == k and k > 0, (f, k)
+        assert np.all(np.asarray(m.cell_data["fn"][0]) > 0), f
+    p = files(os.path.join(d, stem + "_particles.pvd"))
+    assert len(p) >= 2 and len(p) == len(dump_counts(os.path.join(d, stem + ".dump"))), stem  # start, ..., end
+    assert len(meshio.read(os.path.join(d, p[-1])).points) > 0
+    frames += len(c)
+print(f"probe frames ok: {len(tags)} probes, {frames} contact frames read with meshio")
+PY
+/usr/bin/python3 "$SRC/tests/check_outputs.py" "$SRC/docs/outputs.md" "$T/out" "$T/env" || fail "outputs do not describe themselves"
+echo "ok: log, frames, probe frames and self-describing outputs"

@@ -2,7 +2,7 @@
 # Interruption and resume of a run job (issue 15): a tiny crushing envelope (tests/golden/probe.toml with 2
 # directions) is killed at 5 moments of its phases (SIGTERM and SIGKILL alternately),
 # resumed with `run --resume` after each, and must end with the same bytes as an uninterrupted run in every
-# result file, CSV and HDF5 (run.json, the log and the PNGs excepted: dates, timings, matplotlib). Also: SIGTERM
+# result file, CSV, JSON and HDF5 (run.json, the log and the PNGs excepted: dates, timings, matplotlib). Also: SIGTERM
 # exits 143 with one line naming the resume command and marks run.json incomplete; a second writer into a
 # locked folder is refused (exit 2, nothing changed); a folder left by SIGKILL (stale lock, temporaries) is taken
 # over. Usage: cli_resume.sh CRUSHPROBE
@@ -15,7 +15,10 @@ fail() { echo "FAIL: $*" >&2; exit 1; }
 { sed 's/^directions = 4/directions = 2/' "$SRC/tests/golden/probe.toml"; } > "$T/job.toml"
 grep -q '^directions = 2' "$T/job.toml" || fail "job edit"
 
-"$EXE" run "$T/job.toml" -o "$T/ref" > "$T/ref.out" 2> "$T/ref.err" || fail "reference run: $(tail -2 "$T/ref.err")"
+# The reference runs the same command as the interrupted run (checkpoints record the command line), in the same
+# folder, then moves aside.
+"$EXE" run "$T/job.toml" -o "$T/k" > "$T/ref.out" 2> "$T/ref.err" || fail "reference run: $(tail -2 "$T/ref.err")"
+mv "$T/k" "$T/ref"
 grep -q '"status": "complete"' "$T/ref/run.json" || fail "reference run.json not complete"
 [ ! -e "$T/ref/.crushprobe.lock" ] || fail "lock left after a complete run"
 [ ! -e "$T/ref/resume" ] || fail "resume/ left after a complete run"
@@ -36,6 +39,7 @@ kill -TERM $pid; wait $pid || true
 # probes of a resumed run, ...), so that every one hits a running process; then the last resume runs to the end.
 markers=("[compaction] step" "[oedometer] step" "[envelope] probes 1/" "[resume]" "[envelope] probes 2/")
 cmd=(run "$T/job.toml" -o "$T/k")
+cmd0=("${cmd[@]}")
 for i in 1 2 3 4 5; do
   "$EXE" "${cmd[@]}" > "$T/k$i.out" 2> "$T/k$i.err" &
   pid=$!
@@ -70,5 +74,8 @@ for f in "$T"/ref/*; do
   n=$((n + 1))
 done
 [ $n -ge 20 ] || fail "only $n files compared"
+# The checkpoints name the command that started the run, also after five resumes.
+/usr/bin/python3 -c "import h5py, sys; c = h5py.File(sys.argv[1], 'r').attrs['command']; c = c.decode() if isinstance(c, bytes) else c; \
+assert c == sys.argv[2], (c, sys.argv[2])" "$T/k/point_A.h5" "crushprobe ${cmd0[*]}" || fail "point_A.h5: command attribute"
 grep -q '"resumed": [1-9]' "$T/k/run.json" || fail "run.json does not count the resumes"
 echo "ok: $n result files byte-identical after 5 interruptions"

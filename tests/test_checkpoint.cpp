@@ -2,6 +2,8 @@
 // and bad files must fail cleanly (InputError, target untouched, no temporary left behind).
 #include <gtest/gtest.h>
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <numeric>
 #include <unistd.h>
@@ -372,4 +374,41 @@ TEST(Checkpoint, H5pyStringsAreRead) {
   const auto prov = read_checkpoint_provenance(ck.string());
   EXPECT_EQ(prov.at("config"), "[job]\nkind = \"prepare\"\n");
   EXPECT_EQ(prov.at("command"), "test");
+}
+
+// Every dataset of a checkpoint has units and a description, and the crushing counters are labelled entry by
+// entry (issue 16), checked by tests/check_outputs.py through h5py; the labels change no value that is read back.
+TEST(Checkpoint, DatasetsAreDescribedAndCrushingCountersLabelled) {
+  const fs::path dir = scratch("described");
+  fs::create_directories(dir);
+  Simulation a = small_state();
+  a.wall_set.active[1] = false;  // a non-default wall set: its arrays are written (and described) too
+  a.control[0].speed = 1e-3;
+  // version 2: assigned, 37 events (30 of generation 0, 7 of 1), 1.5e-9 kg lost, then the strength law
+  const std::vector<double> saved{2, 1, 37, 1.5e-9, 2, 30, 7, 7.6e8, 2e-3, 10, 0.275, 2};
+  const fs::path ck = dir / "labelled.h5";
+  write_checkpoint(a, ck.string(), {{"command", "test"}}, {CrushModel::saved_array(saved), {"counters", {1.0, 2.0}}});
+  EXPECT_EQ(read_checkpoint_extra(ck.string(), "crushing"), saved);
+  const std::string py = fmt::format(
+      "import h5py; f = h5py.File('{}', 'r'); c = f['extra/crushing']; "
+      "labels = [s.decode() for s in c.attrs['labels']]; units = [s.decode() for s in c.attrs['units']]; "
+      "assert labels == ['layout_version', 'strengths_assigned', 'total_events', 'mass_lost', 'generations', "
+      "'events_of_generation_0', 'events_of_generation_1', 'sigma_lim0', 'd0', 'm', 'var', 'truncation'], labels; "
+      "assert units[3] == 'kg' and units[7] == 'Pa' and units[8] == 'm' and len(units) == 12, units; "
+      "assert dict(zip(labels, c[:]))['total_events'] == 37; "
+      "assert f['extra/counters'].attrs['units'] == b'-'; "
+      "assert f['particles/x'].attrs['units'] == b'm' and f['state/wall_active'].attrs['units'] == b'1'; print('labels ok')",
+      ck.string());
+  std::ofstream(dir / "labels.py") << py << "\n";
+  EXPECT_EQ(std::system(("/usr/bin/python3 '" + (dir / "labels.py").string() + "'").c_str()), 0) << py;
+  const std::string check = fmt::format("/usr/bin/python3 '{0}/tests/check_outputs.py' '{0}/docs/outputs.md' '{1}'", CRUSHPROBE_SOURCE_DIR,
+                                        dir.string());
+  EXPECT_EQ(std::system(check.c_str()), 0) << check;
+  // Version 1 (no strength law) is labelled too; a malformed vector is stored as it is, unlabelled.
+  EXPECT_EQ(CrushModel::saved_array({1, 1, 3, 0.0, 1, 3}).labels.size(), 6u);
+  EXPECT_TRUE(CrushModel::saved_array({7, 1}).labels.empty());
+  // Labels that do not match the values are a programming error, refused before a file appears.
+  CheckpointArray bad{"bad", {1.0, 2.0}, {"one"}, {"1"}, ""};
+  EXPECT_THROW(write_checkpoint(a, (dir / "bad.h5").string(), {}, {bad}), InputError);
+  EXPECT_FALSE(fs::exists(dir / "bad.h5"));
 }

@@ -1,4 +1,4 @@
-// Self-describing result tables (probes/columns.hpp, probes/results_table.cpp): every column an envelope writes is
+// Self-describing result tables (solver/io/columns.hpp, solver/io/results_table.cpp): every column an envelope writes is
 // in the dictionary, docs/outputs.md is the dictionary's current rendering, and a written table carries units in
 // its JSON sidecar and HDF5 attributes, integer types for counts, and a CSV that numpy and pandas read with default
 // options (checked with Debian's python3 through paper_figures/crushprobe_io.py).
@@ -12,9 +12,9 @@
 #include <fstream>
 #include <sstream>
 
-#include "probes/columns.hpp"
+#include "solver/io/columns.hpp"
 #include "probes/envelope.hpp"
-#include "probes/results_table.hpp"
+#include "solver/io/results_table.hpp"
 
 namespace fs = std::filesystem;
 using namespace cp;

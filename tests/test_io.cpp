@@ -77,36 +77,51 @@ const char* kHeader = "title\n\n2 atoms\n1 atom types\n0 1 xlo xhi\n0 1 ylo yhi\
 
 }  // namespace
 
+namespace {
+State history_state(int k) {
+  State s;
+  s.step = 100 * k + 7;
+  s.time = 1.0 / 3.0 * k;
+  s.stress = {1e5 + k / 7.0, 2e5 / 3.0, -1e-310};
+  s.strain = {0.1 / 3, 1e-17, -0.2};
+  s.porosity = 0.4 + k * 1e-16;
+  s.coordination = 4.1 / 3;
+  s.mech_coordination = 5.0 / 7;
+  s.ufr = 1e-4 / 3;
+  s.kinetic = 6.02e-23 * k;
+  s.contacts = 1000 + k;
+  s.sliding = k;
+  s.particles = 300;
+  return s;
+}
+void expect_same_state(const State& a, const State& b) {
+  EXPECT_EQ(a.time, b.time);
+  EXPECT_EQ(a.step, b.step);
+  EXPECT_EQ(a.stress, b.stress);
+  EXPECT_EQ(a.strain, b.strain);
+  EXPECT_EQ(a.porosity, b.porosity);
+  EXPECT_EQ(a.coordination, b.coordination);
+  EXPECT_EQ(a.mech_coordination, b.mech_coordination);
+  EXPECT_EQ(a.ufr, b.ufr);
+  EXPECT_EQ(a.kinetic, b.kinetic);
+  EXPECT_EQ(a.contacts, b.contacts);
+  EXPECT_EQ(a.sliding, b.sliding);
+  EXPECT_EQ(a.particles, b.particles);
+}
+}  // namespace
+
+// history.csv is a results table (issue 16): one plain header line, a JSON sidecar with the units and the
+// attributes, an HDF5 file with units, descriptions and int64 counts; every value reads back bit for bit.
 TEST(History, CsvRoundTripsExactly) {
   HistoryWriter h(scratch("hist").string(), 25.0);
   h.set_attribute("command", "crushprobe run x.toml");
-  for (int k = 0; k < 5; ++k) {
-    State s;
-    s.step = 100 * k + 7;
-    s.time = 1.0 / 3.0 * k;
-    s.stress = {1e5 + k / 7.0, 2e5 / 3.0, -1e-310};
-    s.strain = {0.1 / 3, 1e-17, -0.2};
-    s.porosity = 0.4 + k * 1e-16;
-    s.coordination = 4.1 / 3;
-    s.mech_coordination = 5.0 / 7;
-    s.ufr = 1e-4 / 3;
-    s.kinetic = 6.02e-23 * k;
-    s.contacts = 1000 + k;
-    s.sliding = k;
-    s.particles = 300;
-    h.add(k < 3 ? "isotropic" : "shear, \"drained\"", s);
-  }
+  for (int k = 0; k < 5; ++k) h.add(k < 3 ? "isotropic" : "shear, \"drained\"", history_state(k));
   h.write();
   h.write();  // refresh in place
   std::ifstream in(h.csv_path());
   std::string line;
   std::getline(in, line);
-  EXPECT_EQ(line.rfind("# crushprobe", 0), 0u);
-  EXPECT_NE(line.find("density_scale=25"), std::string::npos);
-  EXPECT_NE(line.find("command=crushprobe run x.toml"), std::string::npos);
-  std::getline(in, line);
-  EXPECT_EQ(line.rfind("time [s],step [-],stage,sx [Pa],sy [Pa],sz [Pa],ex [-]", 0), 0u) << line;
-  EXPECT_EQ(split(line).size(), 17u);
+  EXPECT_EQ(line, "time,step,stage,sx,sy,sz,ex,ey,ez,porosity,coordination,mech_coordination,ufr,kinetic,contacts,sliding,particles");
   for (const HistoryRow& r : h.rows()) {
     ASSERT_TRUE(std::getline(in, line));
     std::string stage;
@@ -121,24 +136,61 @@ TEST(History, CsvRoundTripsExactly) {
     EXPECT_EQ(stage.empty() ? f[2] : stage, r.stage);
     auto d = [&](int c) { return std::strtod(f[c].c_str(), nullptr); };
     auto u = [&](int c) { return std::strtoull(f[c].c_str(), nullptr, 10); };
-    EXPECT_EQ(d(0), r.s.time);
-    EXPECT_EQ(u(1), r.s.step);
-    for (int a = 0; a < 3; ++a) {
-      EXPECT_EQ(d(3 + a), r.s.stress[a]);
-      EXPECT_EQ(d(6 + a), r.s.strain[a]);
-    }
-    EXPECT_EQ(d(9), r.s.porosity);
-    EXPECT_EQ(d(10), r.s.coordination);
-    EXPECT_EQ(d(11), r.s.mech_coordination);
-    EXPECT_EQ(d(12), r.s.ufr);
-    EXPECT_EQ(d(13), r.s.kinetic);
-    EXPECT_EQ(u(14), r.s.contacts);
-    EXPECT_EQ(u(15), r.s.sliding);
-    EXPECT_EQ(u(16), r.s.particles);
+    State s;
+    s.time = d(0), s.step = u(1);
+    for (int a = 0; a < 3; ++a) s.stress[a] = d(3 + a), s.strain[a] = d(6 + a);
+    s.porosity = d(9), s.coordination = d(10), s.mech_coordination = d(11), s.ufr = d(12), s.kinetic = d(13);
+    s.contacts = u(14), s.sliding = u(15), s.particles = u(16);
+    expect_same_state(s, r.s);
   }
   EXPECT_FALSE(std::getline(in, line));
-  EXPECT_TRUE(fs::exists(h.h5_path()));
+  // Units and meanings: the sidecar and the HDF5 file, read as a user would (Debian's python3, h5py).
+  const std::string py = fmt::format(
+      "import json, h5py; m = json.load(open('{0}.json')); a = m['attributes']; "
+      "assert a['density_scale'] == '25' and a['command'] == 'crushprobe run x.toml' and a['table'] == 'history', a; "
+      "u = {{c['name']: (c['unit'], c['type']) for c in m['columns']}}; "
+      "assert u['sz'] == ('Pa', 'float64') and u['step'] == ('1', 'int64') and u['stage'] == ('-', 'string'), u; "
+      "assert u['kinetic'] == ('J', 'float64') and u['contacts'] == ('1', 'int64'), u; "
+      "f = h5py.File('{0}.h5', 'r'); assert f['step'].dtype == 'int64' and f['contacts'].dtype == 'int64'; "
+      "assert f['sz'].attrs['units'] == b'Pa' and len(f['coordination'].attrs['description']) > 10; "
+      "assert f.attrs['format'] == b'crushprobe-table' and f.attrs['format_version'] == b'2'; "
+      "assert [s.decode() for s in f['stage'][:]] == ['isotropic'] * 3 + ['shear, \"drained\"'] * 2; "
+      "import sys; sys.path.insert(0, '{1}/paper_figures'); import crushprobe_io as c; t = c.read_history('{0}.csv'); "
+      "assert t.attrs['units']['sz'] == 'Pa' and list(t['step']) == [7, 107, 207, 307, 407] and t['stage'][4] == 'shear, \"drained\"'; "
+      "print('python ok')",
+      fs::path(h.csv_path()).replace_extension().string(), CRUSHPROBE_SOURCE_DIR);
+  std::ofstream(scratch("hist_check.py")) << py << "\n";
+  EXPECT_EQ(std::system(("/usr/bin/python3 " + scratch("hist_check.py").string()).c_str()), 0) << py;
   EXPECT_THROW(HistoryWriter("/nonexistent_dir_crushprobe/h").write(), InputError);
+}
+
+// A resumed run reads its history back (load_csv): this format and the one before issue 16 ('#' line, "name [unit]").
+TEST(History, LoadCsvReadsBothFormatsBitForBit) {
+  HistoryWriter h(scratch("hist_load").string(), 1.0);
+  for (int k = 0; k < 4; ++k) h.add(k < 2 ? "compaction" : "oedometer_to_A", history_state(k));
+  h.write();
+  HistoryWriter back(scratch("hist_load").string(), 1.0);
+  ASSERT_EQ(back.load_csv(), 4u);
+  for (size_t k = 0; k < 4; ++k) {
+    EXPECT_EQ(back.rows()[k].stage, h.rows()[k].stage);
+    expect_same_state(back.rows()[k].s, h.rows()[k].s);
+  }
+  // Format 1, as written before issue 16.
+  std::ifstream in(h.csv_path());
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  text = "# crushprobe 0.1.0 history; density_scale=1\n"
+         "time [s],step [-],stage,sx [Pa],sy [Pa],sz [Pa],ex [-],ey [-],ez [-],porosity [-],coordination [-],mech_coordination [-],"
+         "ufr [-],kinetic [J],contacts [-],sliding [-],particles [-]" + text.substr(text.find('\n'));
+  std::ofstream(scratch("hist_old.csv")) << text;
+  HistoryWriter old(scratch("hist_old").string(), 1.0);
+  ASSERT_EQ(old.load_csv(), 4u);
+  for (size_t k = 0; k < 4; ++k) expect_same_state(old.rows()[k].s, h.rows()[k].s);
+  // paper_figures/crushprobe_io.py reads the old format too (it took the '#' line for the header before).
+  const std::string py = fmt::format("import sys; sys.path.insert(0, '{}/paper_figures'); import crushprobe_io as c; "
+                                     "t = c.read_history('{}'); assert t.attrs['units']['sz'] == 'Pa' and list(t['step']) == [7, 107, 207, 307], t",
+                                     CRUSHPROBE_SOURCE_DIR, scratch("hist_old.csv").string());
+  std::ofstream(scratch("hist_old.py")) << py << "\n";
+  EXPECT_EQ(std::system(("/usr/bin/python3 " + scratch("hist_old.py").string()).c_str()), 0) << py;
 }
 
 TEST(LammpsData, RoundTripIsExact) {

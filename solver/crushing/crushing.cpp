@@ -186,6 +186,26 @@ bool CrushModel::saved_strength_law(const std::vector<double>& s, CrushParams& o
   return true;
 }
 
+CheckpointArray CrushModel::saved_array(const std::vector<double>& s) {
+  CheckpointArray a{"crushing", s, {}, {}, "crushing counters and the strength law the grains' strengths were drawn with (CrushModel::save)"};
+  if (!well_formed(s)) return a;
+  auto put = [&](std::string label, const char* unit) { a.labels.push_back(std::move(label)), a.units.push_back(unit); };
+  put("layout_version", "1");
+  put("strengths_assigned", "1");
+  put("total_events", "1");
+  put("mass_lost", "kg");
+  put("generations", "1");
+  for (size_t g = 0; g < (size_t)s[4]; ++g) put("events_of_generation_" + std::to_string(g), "1");
+  if (s[0] == 2.0) {
+    put("sigma_lim0", "Pa");
+    put("d0", "m");
+    put("m", "-");
+    put("var", "-");
+    put("truncation", "-");
+  }
+  return a;
+}
+
 void CrushModel::restore(const std::vector<double>& s) {
   if (!well_formed(s)) throw InputError("crushing state: malformed or unknown version");
   assigned_ = s[1] != 0;

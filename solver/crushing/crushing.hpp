@@ -27,6 +27,7 @@
 
 #include "solver/crushing/grading.hpp"
 #include "solver/crushing/splits.hpp"
+#include "solver/io/checkpoint.hpp"
 #include "solver/simulation.hpp"
 
 namespace cp {
@@ -104,6 +105,9 @@ class CrushModel : public StepHook {
   void restore(const std::vector<double>& s);  // throws InputError on a malformed vector
   // The strength law recorded in a saved vector (version 2; false for version 1): sigma_lim0, d0, m, var, truncation.
   static bool saved_strength_law(const std::vector<double>& s, CrushParams& out);
+  // A saved vector as the checkpoint's /extra/crushing, each entry labelled with its name and unit (version 1 or 2;
+  // a malformed vector is stored unlabelled).
+  static CheckpointArray saved_array(const std::vector<double>& s);
 
  private:
   struct Candidate { uint64_t id; size_t index; double force, limit; };

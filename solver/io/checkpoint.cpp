@@ -30,7 +30,8 @@ using io::H5;
 //                step_count, time, dt, next_id; wall_active, wall_nearer_only, wall_touch_at_zero (int, only if
 //                not the default six-plane box)
 //   /contacts    pair_id_lo, pair_id_hi, pair_shear(m,3); wall_id, wall_index, wall_shear(k,3)
-//   /extra       the caller's named double arrays
+//   /extra       the caller's named double arrays (attrs labels, units: one per entry, when the caller gives them)
+// Every dataset has the attributes units and description (issue 16; not read back).
 constexpr const char* kFormat = "crushprobe-checkpoint";
 constexpr uint64_t kFormatVersion = 1;
 
@@ -52,8 +53,15 @@ AxisControl::Mode axis_mode_from(const std::string& s) {
   throw std::runtime_error("unknown control mode '" + s + "'");
 }
 
-template <size_t N> void write_fixed(hid_t loc, const std::string& name, const std::array<double, N>& a) {
+template <size_t N> void write_fixed(hid_t loc, const std::string& name, const std::array<double, N>& a, const std::string& units,
+                                     const std::string& description) {
   io::write_array(loc, name, a.data(), N);
+  io::describe(loc, name, units, description);
+}
+// A dataset written by `write` (an io:: writer bound to its data), then its units and description.
+template <class W> void put(hid_t loc, const std::string& name, W&& write, const std::string& units, const std::string& description) {
+  write(loc, name);
+  io::describe(loc, name, units, description);
 }
 template <size_t N> void read_fixed(hid_t loc, const std::string& name, std::array<double, N>& a) {
   const std::vector<double> v = io::read_array<double>(loc, name);
@@ -62,7 +70,7 @@ template <size_t N> void read_fixed(hid_t loc, const std::string& name, std::arr
 }
 
 void write_all(hid_t f, const Simulation& sim, const std::map<std::string, std::string>& provenance,
-               const std::vector<std::pair<std::string, std::vector<double>>>& extra) {
+               const std::vector<CheckpointArray>& extra) {
   io::set_attr(f, "format", kFormat);
   io::set_attr(f, "format_version", kFormatVersion);
   io::set_attr(f, "crushprobe_version", version_string());
@@ -83,17 +91,20 @@ void write_all(hid_t f, const Simulation& sim, const std::map<std::string, std::
     Particles p = sim.p;
     p.permute(order);
     H5 g = io::group_create(f, "particles");
-    io::write_array(g, "id", p.id);
-    io::write_vec3(g, "x", p.x);
-    io::write_vec3(g, "v", p.v);
-    io::write_vec3(g, "w", p.w);
-    io::write_vec3(g, "f", p.f);
-    io::write_vec3(g, "t", p.t);
-    io::write_array(g, "r", p.r);
-    io::write_array(g, "mat", p.mat);
-    io::write_array(g, "strength", p.strength);
-    io::write_array(g, "gen", p.gen);
-    if (std::any_of(p.rho.begin(), p.rho.end(), [](double r) { return r != 0; })) io::write_array(g, "rho", p.rho);
+    auto arr = [](const auto& v) { return [&v](hid_t l, const std::string& n) { io::write_array(l, n, v); }; };
+    auto vec3 = [](const std::vector<Vec3>& v) { return [&v](hid_t l, const std::string& n) { io::write_vec3(l, n, v); }; };
+    put(g, "id", arr(p.id), "1", "grain id, stable through reordering and crushing (rows in id order; LAMMPS files add 1)");
+    put(g, "x", vec3(p.x), "m", "grain centre (n x 3)");
+    put(g, "v", vec3(p.v), "m/s", "grain velocity, half-step (leapfrog) value (n x 3)");
+    put(g, "w", vec3(p.w), "rad/s", "grain angular velocity, half-step value (n x 3)");
+    put(g, "f", vec3(p.f), "N", "force on the grain from the last evaluation (n x 3)");
+    put(g, "t", vec3(p.t), "N m", "torque on the grain from the last evaluation (n x 3)");
+    put(g, "r", arr(p.r), "m", "grain radius");
+    put(g, "mat", arr(p.mat), "1", "material index (row of /materials)");
+    put(g, "strength", arr(p.strength), "Pa", "the grain's crushing strength sigma_lim (paper eq. 2; 0 = not drawn yet)");
+    put(g, "gen", arr(p.gen), "1", "breakage generation: 0 original grains, 1 their fragments, ...");
+    if (std::any_of(p.rho.begin(), p.rho.end(), [](double r) { return r != 0; }))
+      put(g, "rho", arr(p.rho), "kg/m^3", "the grain's own density, its mass made with it (0 = the material's)");
   }
   {
     H5 g = io::group_create(f, "materials");
@@ -106,11 +117,12 @@ void write_all(hid_t f, const Simulation& sim, const std::map<std::string, std::
       mu.push_back(m.mu);
       rho.push_back(m.density);
     }
-    io::write_strings(g, "name", name);
-    io::write_array(g, "G", G);
-    io::write_array(g, "nu", nu);
-    io::write_array(g, "mu", mu);
-    io::write_array(g, "density", rho);
+    auto arr = [](const std::vector<double>& v) { return [&v](hid_t l, const std::string& n) { io::write_array(l, n, v); }; };
+    put(g, "name", [&](hid_t l, const std::string& n) { io::write_strings(l, n, name); }, "-", "material name");
+    put(g, "G", arr(G), "Pa", "shear modulus of the grains");
+    put(g, "nu", arr(nu), "-", "Poisson's ratio of the grains");
+    put(g, "mu", arr(mu), "-", "grain-grain friction coefficient");
+    put(g, "density", arr(rho), "kg/m^3", "solid density (before density_scale)");
   }
   {
     H5 g = io::group_create(f, "wall_material");
@@ -137,20 +149,23 @@ void write_all(hid_t f, const Simulation& sim, const std::map<std::string, std::
   }
   {
     H5 g = io::group_create(f, "state");
+    constexpr const char* kWalls = " (walls x-, x+, y-, y+, z-, z+)";
+    constexpr const char* kAxes = " (axes x, y, z)";
     if (!sim.wall_set.is_default()) {
       const WallSet& w = sim.wall_set;
       std::vector<int32_t> act, near, zero;
       for (int k = 0; k < 6; ++k) act.push_back(w.active[k]), zero.push_back(w.touch_at_zero[k]);
       for (int a = 0; a < 3; ++a) near.push_back(w.nearer_only[a]);
-      io::write_array(g, "wall_active", act);
-      io::write_array(g, "wall_nearer_only", near);
-      io::write_array(g, "wall_touch_at_zero", zero);
+      auto arr = [](const std::vector<int32_t>& v) { return [&v](hid_t l, const std::string& n) { io::write_array(l, n, v); }; };
+      put(g, "wall_active", arr(act), "1", std::string("1 if the wall acts, 0 a half-space left open") + kWalls);
+      put(g, "wall_nearer_only", arr(near), "1", std::string("1 if only the nearer wall of the pair acts (LAMMPS fix wall/gran)") + kAxes);
+      put(g, "wall_touch_at_zero", arr(zero), "1", std::string("1 if contact starts at s = r (LAMMPS), 0 at s < r") + kWalls);
     }
-    write_fixed(g, "wall_pos", sim.wall_pos);
-    write_fixed(g, "wall_vel", sim.wall_vel);
-    write_fixed(g, "wall_force", sim.wall_force);
-    write_fixed(g, "wall_stiff", sim.wall_stiff);
-    write_fixed(g, "ref_length", sim.ref_length);
+    write_fixed(g, "wall_pos", sim.wall_pos, "m", std::string("wall position") + kWalls);
+    write_fixed(g, "wall_vel", sim.wall_vel, "m/s", std::string("wall velocity") + kWalls);
+    write_fixed(g, "wall_force", sim.wall_force, "N", std::string("normal force of the grains on the wall") + kWalls);
+    write_fixed(g, "wall_stiff", sim.wall_stiff, "N/m", std::string("summed normal stiffness of the wall's contacts") + kWalls);
+    write_fixed(g, "ref_length", sim.ref_length, "m", std::string("reference length of the strains") + kAxes);
     std::vector<std::string> mode;
     std::array<double, 3> rate, target, start;
     for (int a = 0; a < 3; ++a) {
@@ -159,13 +174,14 @@ void write_all(hid_t f, const Simulation& sim, const std::map<std::string, std::
       target[a] = sim.control[a].target;
       start[a] = sim.control[a].start;
     }
-    io::write_strings(g, "control_mode", mode);
-    write_fixed(g, "control_rate", rate);
-    write_fixed(g, "control_target", target);
-    write_fixed(g, "control_start", start);
+    put(g, "control_mode", [&](hid_t l, const std::string& n) { io::write_strings(l, n, mode); }, "-",
+        std::string("wall control: fixed, strain, stress (servo) or velocity") + kAxes);
+    write_fixed(g, "control_rate", rate, "1/s", std::string("strain rate of strain control (compression positive)") + kAxes);
+    write_fixed(g, "control_target", target, "Pa", std::string("target stress of the servo at the end of its ramp") + kAxes);
+    write_fixed(g, "control_start", start, "Pa", std::string("stress the servo's ramp starts from (< 0: the stress when the stage starts)") + kAxes);
     if (std::any_of(sim.control.begin(), sim.control.end(), [](const AxisControl& c) { return c.speed != 0; })) {
       const std::array<double, 3> speed{sim.control[0].speed, sim.control[1].speed, sim.control[2].speed};
-      write_fixed(g, "control_speed", speed);
+      write_fixed(g, "control_speed", speed, "m/s", std::string("inward speed of each wall of the axis under velocity control") + kAxes);
     }
     io::set_attr(g, "friction_override", sim.friction_override);
     io::set_attr(g, "max_rate_override", sim.max_rate_override);
@@ -184,9 +200,16 @@ void write_all(hid_t f, const Simulation& sim, const std::map<std::string, std::
       hi.push_back(h.id_hi);
       sh.push_back(h.shear);
     }
-    io::write_array(g, "pair_id_lo", lo);
-    io::write_array(g, "pair_id_hi", hi);
-    io::write_vec3(g, "pair_shear", sh);
+    auto ids = [](const std::vector<uint64_t>& v) { return [&v](hid_t l, const std::string& n) { io::write_array(l, n, v); }; };
+    auto vec3 = [](const std::vector<Vec3>& v) { return [&v](hid_t l, const std::string& n) { io::write_vec3(l, n, v); }; };
+    // The law's history, e.g. "shear force [N]": unit and meaning.
+    const std::string hist_of(contact_law(sim.prm.contact_law).history);
+    const size_t ob = hist_of.find(" ["), cb = hist_of.rfind(']');
+    const std::string hunits = ob != std::string::npos && cb > ob ? hist_of.substr(ob + 2, cb - ob - 2) : "-";
+    const std::string hname = hist_of.substr(0, ob) + " (the " + sim.prm.contact_law + " law's tangential history)";
+    put(g, "pair_id_lo", ids(lo), "1", "lower grain id of a pair with a contact history");
+    put(g, "pair_id_hi", ids(hi), "1", "higher grain id of the pair");
+    put(g, "pair_shear", vec3(sh), hunits, hname + " of the pair's contact (m x 3)");
     // Wall histories are indexed by particle position in memory; store them by id so that they do not
     // depend on the particle order, and only the nonzero ones (a few percent of grains touch a wall).
     std::vector<uint64_t> wid;
@@ -199,16 +222,26 @@ void write_all(hid_t f, const Simulation& sim, const std::map<std::string, std::
           wall.push_back(wl);
           wsh.push_back(sim.wall_shear[wl][k]);
         }
-    io::write_array(g, "wall_id", wid);
-    io::write_array(g, "wall_index", wall);
-    io::write_vec3(g, "wall_shear", wsh);
+    put(g, "wall_id", ids(wid), "1", "grain id of a grain-wall contact history");
+    put(g, "wall_index", [&](hid_t l, const std::string& n) { io::write_array(l, n, wall); }, "1", "wall 0..5 (x-, x+, y-, y+, z-, z+)");
+    put(g, "wall_shear", vec3(wsh), hunits, hname + " of the grain-wall contact (k x 3)");
   }
   {
     H5 g = io::group_create(f, "extra");
-    for (const auto& [name, values] : extra) {
-      if (name.empty() || name.find('/') != std::string::npos || name == ".")
-        throw std::runtime_error("invalid extra array name '" + name + "'");
-      io::write_array(g, name, values);
+    for (const CheckpointArray& a : extra) {
+      if (a.name.empty() || a.name.find('/') != std::string::npos || a.name == ".")
+        throw std::runtime_error("invalid extra array name '" + a.name + "'");
+      if (!a.labels.empty() && (a.labels.size() != a.values.size() || a.units.size() != a.values.size()))
+        throw std::runtime_error("extra array '" + a.name + "': labels and units must have one entry per value");
+      io::write_array(g, a.name, a.values);
+      H5 ds(H5Dopen2(g, a.name.c_str(), H5P_DEFAULT), H5Dclose, "cannot open dataset " + a.name);
+      if (a.labels.empty()) {
+        io::set_attr(ds, "units", "-");
+      } else {
+        io::set_attr_strings(ds, "labels", a.labels);
+        io::set_attr_strings(ds, "units", a.units);
+      }
+      io::set_attr(ds, "description", a.description.empty() ? "state of a step hook (unlabelled)" : a.description);
     }
   }
 }
@@ -478,7 +511,7 @@ herr_t collect_attr(hid_t loc, const char* name, const H5A_info_t*, void* data) 
 }  // namespace
 
 void write_checkpoint(const Simulation& sim, const std::string& path, const std::map<std::string, std::string>& provenance,
-                      const std::vector<std::pair<std::string, std::vector<double>>>& extra) {
+                      const std::vector<CheckpointArray>& extra) {
   H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
   const std::string tmp = io::tmp_path(path);
   bool created = false;

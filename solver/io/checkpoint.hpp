@@ -13,12 +13,23 @@
 
 namespace cp {
 
+// A named array of a step hook's state, stored as /extra/<name> (names non-empty, without '/'). labels and units
+// (one per value, or none) become the dataset's string-array attributes `labels` and `units`, so that the entries
+// can be read without the code (e.g. CrushModel::saved_array); description its `description`. Files written
+// before the labels (issue 16) have none and read the same.
+struct CheckpointArray {
+  std::string name;
+  std::vector<double> values;
+  std::vector<std::string> labels, units;
+  std::string description;
+};
+
 // Write atomically (path.tmp.<pid>, then rename): an existing checkpoint is replaced only by a complete one.
-// `provenance` entries become string attributes of /provenance (e.g. "command"); `extra` arrays are stored
-// under /extra/<name> (names non-empty, without '/'). Throws InputError("<path>: cannot write checkpoint: ...").
+// `provenance` entries become string attributes of /provenance ("command" also the root's `command`: the command
+// line of the run); `extra` arrays are stored under /extra. Every dataset has `units` and `description` attributes.
+// Throws InputError("<path>: cannot write checkpoint: ...").
 void write_checkpoint(const Simulation& sim, const std::string& path,
-                      const std::map<std::string, std::string>& provenance = {},
-                      const std::vector<std::pair<std::string, std::vector<double>>>& extra = {});
+                      const std::map<std::string, std::string>& provenance = {}, const std::vector<CheckpointArray>& extra = {});
 
 // Replace the whole state of `sim` by the checkpoint's (sim.hook is kept; everything else, including the
 // solver's internal neighbour data, starts afresh). The caller then calls sim.init(). On failure

@@ -1,5 +1,6 @@
-// History of the macroscopic state: one row per check (stage name + cp::State), written as CSV (for a quick
-// look and spreadsheets) and HDF5 (one dataset per column, with units), both replaced atomically.
+// History of the macroscopic state: one row per check (stage name + cp::State), written as a results table
+// (solver/io/results_table.hpp: <stem>.csv with one header line, <stem>.json, <stem>.h5 with units and
+// descriptions; columns in docs/outputs.md), every file replaced atomically.
 #pragma once
 #include <map>
 #include <string>
@@ -16,12 +17,12 @@ struct HistoryRow {
 
 class HistoryWriter {
  public:
-  // Files are <stem>.csv and <stem>.h5. density_scale (pass sim.prm.density_scale) is written into both.
+  // Files are <stem>.csv, <stem>.json and <stem>.h5; density_scale (pass sim.prm.density_scale) is an attribute of each.
   explicit HistoryWriter(std::string stem, double density_scale = 1.0);
   void add(const std::string& stage, const State& s);
-  // Extra provenance (e.g. "command"): a comment entry in the CSV, an attribute of the HDF5 root.
+  // Extra provenance (e.g. "command"): an attribute of the JSON sidecar and of the HDF5 root.
   void set_attribute(const std::string& key, const std::string& value);
-  // (Re)write both files with all rows so far; throws InputError("<file>: cannot write history: ...").
+  // (Re)write the files with all rows so far; throws InputError("<file>: cannot write ...").
   void write() const;
   // Replace the rows by those of the CSV at csv_path() (a resumed run); returns their count. Throws InputError.
   size_t load_csv();

@@ -228,6 +228,25 @@ inline void set_attr(hid_t loc, const std::string& name, const std::string& valu
 }
 inline void set_attr(hid_t loc, const std::string& name, const char* value) { set_attr(loc, name, std::string(value)); }
 
+// A one-dimensional string attribute (fixed-length, NUL padded, as write_strings): e.g. the labels of an array.
+inline void set_attr_strings(hid_t loc, const std::string& name, const std::vector<std::string>& v) {
+  size_t len = 1;
+  for (const auto& s : v) len = std::max(len, s.size());
+  std::vector<char> buf(std::max<size_t>(1, v.size()) * len, '\0');
+  for (size_t k = 0; k < v.size(); ++k) std::memcpy(buf.data() + k * len, v[k].data(), v[k].size());
+  H5 t = string_type(len);
+  const hsize_t dims[1] = {v.size()};
+  H5 space(H5Screate_simple(1, dims, nullptr), H5Sclose, "cannot create dataspace");
+  H5 a(H5Acreate2(loc, name.c_str(), t, space, H5P_DEFAULT, H5P_DEFAULT), H5Aclose, "cannot create attribute " + name);
+  if (!v.empty()) check(H5Awrite(a, t, buf.data()), "cannot write attribute " + name);
+}
+// The `units` and `description` attributes every dataset carries (issue 16: HDFView, h5dump, h5py show them).
+inline void describe(hid_t loc, const std::string& dataset, const std::string& units, const std::string& description) {
+  H5 ds(H5Dopen2(loc, dataset.c_str(), H5P_DEFAULT), H5Dclose, "cannot open dataset " + dataset);
+  set_attr(ds, "units", units);
+  set_attr(ds, "description", description);
+}
+
 template <class T> T get_attr(hid_t loc, const std::string& name) {
   if (H5Aexists(loc, name.c_str()) <= 0) throw std::runtime_error("missing attribute " + name);
   H5 a(H5Aopen(loc, name.c_str(), H5P_DEFAULT), H5Aclose, "cannot open attribute " + name);

@@ -14,6 +14,8 @@ struct ColumnInfo {
   std::string unit;         // SI; "-" dimensionless, "1" a count or flag
   bool integer = false;     // stored as int64 in HDF5 (counts, ids, steps, flags, codes)
   std::string description;
+  bool text = false;        // a string column (a stage name): quoted in the CSV when needed, strings in HDF5
+  const char* type() const { return text ? "string" : integer ? "int64" : "float64"; }
 };
 
 const std::vector<ColumnInfo>& column_dictionary();

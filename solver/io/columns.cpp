@@ -1,4 +1,4 @@
-#include "probes/columns.hpp"
+#include "solver/io/columns.hpp"
 
 #include <regex>
 
@@ -53,6 +53,15 @@ const std::vector<ColumnInfo>& column_dictionary() {
       {"s3", "Pa", false, "lateral (cell) stress, the mean of the two lateral walls"},
       {"q_over_p", "-", false, "stress ratio q / p"},
       {"phi_mob_deg", "deg", false, "mobilised friction angle asin((s1 - s3) / (s1 + s3))"},
+      // history.csv: the macroscopic state at every stage check (solver/io/history.cpp)
+      {"stage", "-", false, "name of the stage the row belongs to (compaction, hold, oedometer_to_A, ...)", true},
+      {"coordination", "-", false, "coordination number 2 C / N (grain-grain contacts C per grain)"},
+      {"mech_coordination", "-", false, "mechanical coordination number (2 C - N1) / (N - N0 - N1), without rattlers (N0, N1: grains "
+                                        "with no or one contact)"},
+      {"ufr", "-", false, "unbalanced force ratio: mean |net force| per grain over mean |contact force| (grain and wall contacts)"},
+      {"kinetic", "J", false, "kinetic energy of the grains, translational plus rotational"},
+      {"contacts", "1", true, "grain-grain contacts (overlap > 0) of the last force evaluation"},
+      {"sliding", "1", true, "grain-grain contacts sliding (at the Coulomb limit) in the last force evaluation"},
       // crushing events and per-grain tables
       {"step", "1", true, "time step (from the run's start; from the probe's start in probe tables)"},
       {"time", "s", false, "simulated time"},
@@ -110,19 +119,22 @@ std::optional<ColumnInfo> find_column(const std::string& name) {
 std::string columns_markdown() {
   std::string s =
       "# Result tables: the columns\n\n"
-      "Generated from `probes/columns.cpp` (the table that writes the files; `tests/test_columns.cpp` checks that this\n"
-      "file is current: rerun it with `CRUSHPROBE_UPDATE_DOCS=1` after a change). Every table is written three ways:\n"
-      "`<stem>.csv` (a plain header line, read by numpy `genfromtxt(names=True)` and pandas `read_csv` with default\n"
-      "options), `<stem>.json` (the table's metadata, and each column's unit and meaning) and `<stem>.h5` (one dataset\n"
-      "per column with `units` and `description` attributes; counts, ids, steps and flags as int64; file attributes\n"
-      "`format`, `format_version`, `crushprobe_version` and the table's own). `paper_figures/crushprobe_io.py` reads any\n"
-      "of them into pandas with the units.\n\n"
+      "Generated from `solver/io/columns.cpp` (the table that writes the files; `tests/test_columns.cpp` checks that this\n"
+      "file is current: rerun it with `CRUSHPROBE_UPDATE_DOCS=1` after a change). Every table (envelope, envelope_summary,\n"
+      "probe_histories, probe_crushing_events, oedometer_path, crushing_events, gsd_*, proximity_*, history, triaxial,\n"
+      "campaign tables) is written three ways: `<stem>.csv` (a plain header line, read by numpy `genfromtxt(names=True)`\n"
+      "and pandas `read_csv` with default options), `<stem>.json` (the table's metadata, and each column's unit, type and\n"
+      "meaning) and `<stem>.h5` (one dataset per column with `units` and `description` attributes; counts, ids, steps and\n"
+      "flags as int64, names as strings; file attributes `format`, `format_version`, `crushprobe_version` (version and git\n"
+      "commit) and the table's own). `paper_figures/crushprobe_io.py` reads any of them into pandas with the units;\n"
+      "`tests/check_outputs.py` checks real outputs against this table. Checkpoints (`point_A.h5`, ...) give every dataset\n"
+      "`units` and `description` too, and label each entry of `/extra/crushing` (attributes `labels`, `units`).\n\n"
       "Strains are compression positive; the Rendulic radial component is dr = sqrt(2)/2 (dx + dy) (paper eqs 9-10).\n"
       "Model tags `<m>`: `ref` reference, `ep` non-crushable, `e` elastic, `pu` plastic-uncrushable, `pc`\n"
       "plastic-crushing, and the campaign's load-unload and pure-crushing tags.\n\n"
       "| column | unit | type | meaning |\n|---|---|---|---|\n";
   for (const auto& c : column_dictionary())
-    s += "| `" + c.pattern + "` | " + c.unit + " | " + (c.integer ? "int64" : "float64") + " | " + c.description + " |\n";
+    s += "| `" + c.pattern + "` | " + c.unit + " | " + c.type() + " | " + c.description + " |\n";
   return s;
 }
 

@@ -1,11 +1,11 @@
-#include "probes/results_table.hpp"
+#include "solver/io/results_table.hpp"
 
 #include <fmt/format.h>
 
 #include <cmath>
 #include <stdexcept>
 
-#include "probes/columns.hpp"
+#include "solver/io/columns.hpp"
 #include "solver/io/io_util.hpp"
 #include "solver/version.hpp"
 
@@ -13,18 +13,32 @@ namespace cp {
 
 using io::json_string;
 
+namespace {
+// RFC 4180 quoting, only when needed (stage names are normally plain words).
+std::string csv_field(const std::string& s) {
+  if (s.find_first_of(",\"\n\r") == std::string::npos) return s;
+  std::string q = "\"";
+  for (char c : s) q += c == '"' ? std::string("\"\"") : std::string(1, c);
+  return q + "\"";
+}
+}  // namespace
+
 void ResultsTable::write(const std::string& stem) const {
   std::vector<ColumnInfo> info;
-  for (const auto& n : names) {
+  for (size_t k = 0; k < names.size(); ++k) {
+    const std::string& n = names[k];
     auto c = find_column(n);
-    // A programming error, not bad input: every column must be in probes/columns.cpp (and so in docs/outputs.md).
+    // A programming error, not bad input: every column must be in solver/io/columns.cpp (and so in docs/outputs.md).
     if (!c) throw std::logic_error("results table " + stem + ": column '" + n + "' is not in the column dictionary");
+    if (c->text != (text.count(k) > 0))
+      throw std::logic_error("results table " + stem + ": column '" + n + "' is " + (c->text ? "" : "not ") + "a text column in the dictionary");
     if (auto m = meaning.find(n); m != meaning.end()) c->unit = m->second.first, c->description = m->second.second;
     info.push_back(*c);
   }
-  const size_t rows = cols.empty() ? 0 : cols[0].size();
+  const size_t nrows = rows();
   for (size_t c = 0; c < cols.size(); ++c) {
-    if (cols[c].size() != rows) throw std::logic_error("results table " + stem + ": column '" + names[c] + "' has a different length");
+    const size_t len = info[c].text ? text.at(c).size() : cols[c].size();
+    if (len != nrows) throw std::logic_error("results table " + stem + ": column '" + names[c] + "' has a different length");
     if (info[c].integer)
       for (double v : cols[c])
         if (!(std::isfinite(v) && v == std::floor(v))) throw std::logic_error("results table " + stem + ": integer column '" + names[c] + "' holds " + fmt::format("{}", v));
@@ -37,9 +51,13 @@ void ResultsTable::write(const std::string& stem) const {
   std::string csv;
   for (size_t c = 0; c < names.size(); ++c) csv += (c ? "," : "") + names[c];
   csv += "\n";
-  for (size_t r = 0; r < rows; ++r) {
-    for (size_t c = 0; c < names.size(); ++c)
-      csv += (c ? "," : "") + (info[c].integer ? fmt::format("{}", (int64_t)cols[c][r]) : fmt::format("{:.17g}", cols[c][r]));
+  for (size_t r = 0; r < nrows; ++r) {
+    for (size_t c = 0; c < names.size(); ++c) {
+      if (c) csv += ",";
+      if (info[c].text) csv += csv_field(text.at(c)[r]);
+      else if (info[c].integer) csv += fmt::format("{}", (int64_t)cols[c][r]);
+      else csv += fmt::format("{:.17g}", cols[c][r]);
+    }
     csv += "\n";
   }
   // JSON sidecar: the metadata and each column's unit, type and meaning.
@@ -49,7 +67,7 @@ void ResultsTable::write(const std::string& stem) const {
   js += "\n  },\n  \"columns\": [";
   for (size_t c = 0; c < names.size(); ++c)
     js += fmt::format("{}\n    {{\"name\": {}, \"unit\": {}, \"type\": \"{}\", \"description\": {}}}", c ? "," : "", json_string(names[c]),
-                      json_string(info[c].unit), info[c].integer ? "int64" : "float64", json_string(info[c].description));
+                      json_string(info[c].unit), info[c].type(), json_string(info[c].description));
   js += "\n  ]\n}\n";
   io::write_text_atomic(stem + ".csv", csv, "results table");
   io::write_text_atomic(stem + ".json", js, "results table metadata");
@@ -57,15 +75,15 @@ void ResultsTable::write(const std::string& stem) const {
   try {
     io::H5 f(io::file_create(tmp), H5Fclose, "cannot create " + tmp);
     for (size_t c = 0; c < names.size(); ++c) {
-      if (info[c].integer) {
+      if (info[c].text) {
+        io::write_strings(f, names[c], text.at(c));
+      } else if (info[c].integer) {
         std::vector<int64_t> v(cols[c].begin(), cols[c].end());
         io::write_array<int64_t>(f, names[c], v);
       } else {
         io::write_array<double>(f, names[c], cols[c]);
       }
-      io::H5 ds(H5Dopen2(f, names[c].c_str(), H5P_DEFAULT), H5Dclose, "cannot open " + names[c]);
-      io::set_attr(ds, "units", info[c].unit);
-      io::set_attr(ds, "description", info[c].description);
+      io::describe(f, names[c], info[c].unit, info[c].description);
     }
     for (const auto& [k, v] : meta) io::set_attr(f, k, v);
     f.close("cannot close " + tmp);
