@@ -1,11 +1,11 @@
 #!/usr/bin/env bash
 # A job's LAMMPS dump checked with LAMMPS itself (issue 16): a tiny oedometric job (no crushing, so the grains and
-# their radii stay those of the first frame) writes particle frames every 99 steps and contact frames every 100 as
+# their radii stay those of the first frame) writes particle frames every 49 steps and contact frames every 50 as
 # LAMMPS dumps; Debian's lmp reads the specimen from a data file made of the first frame and `rerun`s the particle
 # dump, counting per frame the atoms, the box and the grain pairs in contact (compute contact/atom: centres closer
 # than the sum of the radii). Crushprobe's own count for those positions is its contact frame of the next step:
 # a step evaluates the forces on the positions the previous step's advance left, which the particle frame of that
-# step holds. Each particle frame at step s with a contact frame at s + 1 (s = 99 + 9900 k) must give the same
+# step holds. Each particle frame at step s with a contact frame at s + 1 (s = 49 + 2450 k: 3 of the ~7400 steps of the path) must give the same
 # number of pairs, exactly; every frame the same step, atom count and box. Skips (77) without lmp.
 # Usage: lammps_rerun.sh CRUSHPROBE
 set -euo pipefail
@@ -21,10 +21,10 @@ threads = 2
 [specimen]
 preset = "tiny"
 [oedometer]
-points = [4e6]
+points = [2e6]
 [output]
-particle_interval = 99
-contact_interval = 100
+particle_interval = 49
+contact_interval = 50
 vtu = false
 TOML
 "$EXE" run "$T/job.toml" -o "$T/out" > "$T/run.out" 2> "$T/run.err" || fail "run failed: $(tail -3 "$T/run.err")"
