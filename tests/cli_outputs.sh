@@ -41,7 +41,7 @@ PY
 
 # The envelope with probe frames.
 { sed 's/^directions = 4/directions = 2/' "$SRC/tests/golden/probe.toml"
-  printf '\n[output]\nparticle_interval = 1000\ncontact_interval = 1000\nprobe_frames = true\n'; } > "$T/env.toml"
+  printf '\n[output]\nparticle_interval = 3000\ncontact_interval = 3000\nprobe_frames = true\n'; } > "$T/env.toml"
 grep -q '^directions = 2' "$T/env.toml" || fail "job edit"
 "$EXE" run "$T/env.toml" -o "$T/env" > "$T/env.out" 2> "$T/env.err" || fail "envelope run failed: $(tail -3 "$T/env.err")"
 [ -e "$T/env/point_A.h5" ] || fail "no point_A.h5"
