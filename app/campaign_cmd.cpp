@@ -1,21 +1,68 @@
-// `crushprobe campaign FILE.toml [--threads N] [--max-tasks K] [--no-gather]`, also under
-// `mpirun -np R crushprobe campaign FILE.toml --threads N`: task k runs on rank k mod R, on N OpenMP threads;
-// finished tasks (complete result files) are skipped, so a stopped campaign resumes by running the same
-// command. Rank 0 prepares missing states and gathers the tables.
+// `crushprobe campaign FILE.toml [--threads N] [--max-tasks K] [--no-gather] [--schedule dynamic|static]`, also
+// under `mpirun -np R crushprobe campaign FILE.toml --threads N`: rank 0 hands out the unfinished tasks, longest
+// first, to the N worker threads of every rank as they ask (probes/campaign.hpp TaskDispatcher); finished tasks
+// (complete result files) are skipped, so a stopped campaign resumes by running the same command. Rank 0
+// prepares missing states, prints the progress line and gathers the tables.
+//
+// Errors (issue 15): every phase (reading the file, preparing states, opening them, the tasks, the tables) ends
+// with an agreement of all ranks: when any failed, the lowest failing rank prints its one line and every rank
+// finalizes MPI and exits with that rank's code (2 bad input, 3 a run-time fault, 128 + signal, 1 internal) — no
+// MPI_Abort. Open MPI's mpirun then reports on its own that a process exited non-zero, in a framed banner after
+// the line, unless it runs with -q (`mpirun -q`, or OMPI_MCA_orte_execute_quiet=1): the program cannot silence it.
 #include <fmt/core.h>
 
-#include "app/jobs.hpp"
+#include <chrono>
+#include <thread>
+
 #include "app/campaign_file.hpp"
+#include "app/jobs.hpp"
+#include "solver/guards.hpp"
 #ifdef CRUSHPROBE_HAVE_MPI
 #include <mpi.h>
 #endif
 
 namespace cp {
 
-int run_campaign_command(const std::string& file, int threads, long max_tasks, bool gather) {
-  // The file is read before MPI starts: every rank reads the same file, so a bad one stops each rank alike with
-  // its one-line error (InputError, exit 2), with no abort of the others.
-  const Campaign c = load_campaign(file);
+namespace {
+
+// The outcome of a phase on this rank: 0, or an exit code and its one line.
+struct Outcome {
+  int code = 0;
+  std::string line;
+};
+
+template <class F> Outcome attempt(F&& f) {
+  try {
+    f();
+    return {};
+  } catch (const InputError& e) {
+    return {2, fmt::format("crushprobe: error: {}", e.what())};
+  } catch (const RunFault& e) {
+    return {3, fmt::format("crushprobe: run stopped: {}", e.what())};
+  } catch (const Interrupted& e) {
+    return {128 + e.signal, fmt::format("crushprobe: {}; rerun the same command to resume", e.what())};
+  } catch (const std::exception& e) {
+    return {1, fmt::format("crushprobe: internal error: {}", e.what())};
+  }
+}
+
+#ifdef CRUSHPROBE_HAVE_MPI
+constexpr int kTagAsk = 1101, kTagAnswer = 1102;
+
+// Completes a non-blocking collective while sleeping between tests: a rank that waits (for rank 0 preparing
+// states, for the others' last tasks) leaves its core to the ranks that work (a blocking MPI call spins).
+void wait_gently(MPI_Request& req) {
+  for (int done = 0;;) {
+    MPI_Test(&req, &done, MPI_STATUS_IGNORE);
+    if (done) return;
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  }
+}
+#endif
+
+}  // namespace
+
+int run_campaign_command(const std::string& file, int threads, long max_tasks, bool gather, const std::string& schedule) {
   int rank = 0, size = 1;
 #ifdef CRUSHPROBE_HAVE_MPI
   int provided = 0, argc = 0;
@@ -23,46 +70,120 @@ int run_campaign_command(const std::string& file, int threads, long max_tasks, b
   MPI_Init_thread(&argc, &argv, MPI_THREAD_FUNNELED, &provided);
   MPI_Comm_rank(MPI_COMM_WORLD, &rank);
   MPI_Comm_size(MPI_COMM_WORLD, &size);
-  auto barrier = [] { MPI_Barrier(MPI_COMM_WORLD); };
-  auto finish = [size](int rc) {
-    if (rc != 0 && size > 1) MPI_Abort(MPI_COMM_WORLD, rc);  // the other ranks may wait at a barrier
+#endif
+  // Every rank calls agree() after each phase, with its own outcome; it returns the exit code all ranks take.
+  auto agree = [&](const Outcome& mine) -> int {
+#ifdef CRUSHPROBE_HAVE_MPI
+    if (size > 1) {
+      int key = mine.code ? rank : size, first = size;
+      MPI_Request req;
+      MPI_Iallreduce(&key, &first, 1, MPI_INT, MPI_MIN, MPI_COMM_WORLD, &req);
+      wait_gently(req);
+      if (first == size) return 0;
+      int code = mine.code;
+      MPI_Ibcast(&code, 1, MPI_INT, first, MPI_COMM_WORLD, &req);
+      wait_gently(req);
+      if (rank == first) fmt::print(stderr, "{}\n", mine.line);
+      return code;
+    }
+#endif
+    if (mine.code) fmt::print(stderr, "{}\n", mine.line);
+    return mine.code;
+  };
+  auto finish = [&](int rc) {
+#ifdef CRUSHPROBE_HAVE_MPI
     MPI_Finalize();
+#endif
     return rc;
   };
-#else
-  auto barrier = [] {};
-  auto finish = [](int rc) { return rc; };
-#endif
+
+  // The file is read by every rank alike: a bad one is refused by all, in one line (rank 0's).
+  Campaign c;
+  std::vector<std::string> warnings;
+  int rc = agree(attempt([&] {
+    if (schedule != "dynamic" && schedule != "static")
+      throw InputError("--schedule: must be dynamic or static (got '" + schedule + "')");
+    c = load_campaign(file, &warnings);
+  }));
+  if (rc) return finish(rc);
+  if (rank == 0)
+    for (const std::string& w : warnings) fmt::print(stderr, "crushprobe: warning: {}\n", w);
+
   CampaignRunOptions o;
-  o.threads = threads;
+  o.threads = threads > 0 ? threads : c.threads;
   o.max_tasks = max_tasks;
   o.rank = rank;
   o.size = size;
-  try {
-    if (rank == 0) prepare_states(c);
-    barrier();
-    const CampaignRunStats st = run_campaign(c, o);
-    fmt::print(stderr, "[campaign rank {}] {} tasks: {} computed, {} already done, {} left\n", rank, st.total, st.computed,
-               st.skipped, st.remaining);
-    barrier();
-    if (rank == 0 && gather) {
-      size_t missing = 0;
-      for (const CampaignTask& t : c.tasks()) missing += !read_task_result(c.result_path(t), t.key);
-      if (missing) {
-        fmt::print("{} task(s) not done yet: run the same command again to resume\n", missing);
-      } else {
-        const size_t n = gather_campaign(c);
-        fmt::print("wrote {} table(s) under {}/tables\n", n, c.output);
-      }
-    }
-  } catch (const InputError& e) {
-    fmt::print(stderr, "crushprobe: error: {}\n", e.what());
-    return finish(2);
-  } catch (const std::exception& e) {
-    fmt::print(stderr, "crushprobe: internal error: {}\n", e.what());
-    return finish(1);
+  o.schedule = schedule == "static" ? Schedule::Static : Schedule::Dynamic;
+  o.progress = rank == 0;
+  o.report = rank == 0;
+
+  if ((rc = agree(attempt([&] {
+         if (rank == 0) prepare_states(c);
+       }))))
+    return finish(rc);
+  CampaignRun run;
+  if ((rc = agree(attempt([&] { run = prepare_campaign_run(c, o); })))) return finish(rc);
+
+  CampaignTransport tr;
+#ifdef CRUSHPROBE_HAVE_MPI
+  if (size > 1) {
+    // Rank 0 learns how many workers will ask.
+    std::vector<int> per(size, 0);
+    int mine = o.threads;
+    MPI_Request req;
+    MPI_Iallgather(&mine, 1, MPI_INT, per.data(), 1, MPI_INT, MPI_COMM_WORLD, &req);
+    wait_gently(req);
+    for (int r = 1; r < size; ++r) tr.remote_workers += per[r];
+    // A report travels as 5 doubles (rank, task, seconds, outcome, stop): task indices stay far below 2^53.
+    tr.poll = [](TaskReport& r) {
+      int flag = 0;
+      MPI_Status s;
+      MPI_Iprobe(MPI_ANY_SOURCE, kTagAsk, MPI_COMM_WORLD, &flag, &s);
+      if (!flag) return false;
+      double b[5];
+      MPI_Recv(b, 5, MPI_DOUBLE, s.MPI_SOURCE, kTagAsk, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
+      r.rank = s.MPI_SOURCE;
+      r.task = (long)b[1];
+      r.seconds = b[2];
+      r.outcome = (int)b[3];
+      r.stop = b[4] != 0;
+      return true;
+    };
+    tr.answer = [](int to, long task) { MPI_Send(&task, 1, MPI_LONG, to, kTagAnswer, MPI_COMM_WORLD); };
+    tr.ask = [](const TaskReport& r) {
+      const double b[5] = {(double)r.rank, (double)r.task, r.seconds, (double)r.outcome, r.stop ? 1.0 : 0.0};
+      MPI_Send(b, 5, MPI_DOUBLE, 0, kTagAsk, MPI_COMM_WORLD);
+      long task = -1;
+      MPI_Request req;
+      MPI_Irecv(&task, 1, MPI_LONG, 0, kTagAnswer, MPI_COMM_WORLD, &req);
+      wait_gently(req);
+      return task;
+    };
+    o.transport = &tr;
   }
-  return finish(0);
+#endif
+  CampaignRunStats st;
+  const Outcome ran = attempt([&] { st = execute_campaign_run(c, run, o); });
+  // Each rank's own account (the rank-to-rank balance: issue 11), before the agreement prints an error.
+  fmt::print(stderr, "[campaign rank {}] {} task(s) computed, busy {:.1f} s, finished at {:.1f} s\n", rank, st.computed, st.busy_s,
+             st.finish_s);
+  if ((rc = agree(ran))) return finish(rc);
+  rc = agree(attempt([&] {
+    if (rank != 0) return;
+    fmt::print(stderr, "[campaign] {} tasks: {} computed in this run, {} already done, {} left\n", st.total,
+               st.total - st.skipped - st.remaining, st.skipped, st.remaining);
+    if (!gather) return;
+    size_t missing = 0;
+    for (const CampaignTask& t : run.tasks) missing += !read_task_result(c.result_path(t), t.key);
+    if (missing) {
+      fmt::print("{} task(s) not done yet: run the same command again to resume\n", missing);
+    } else {
+      const size_t n = gather_campaign(c);
+      fmt::print("wrote {} table(s) and campaign_summary under {}/tables\n", n, c.output);
+    }
+  }));
+  return finish(rc);
 }
 
 }  // namespace cp

@@ -162,12 +162,13 @@ void check_campaign(CampaignFile& f, Document& d) {
   c.settings = fs_.summary();
   std::map<std::string, std::string> key_of;
   for (size_t i = 0; i < c.states.size(); ++i) key_of[c.states[i].checkpoint] = "state[" + std::to_string(i) + "].checkpoint";
-  c.open_state = [fs_, key_of](const std::string& path) {
+  c.open_state = [fs_, key_of](const std::string& path, bool report) {
     FileSettings f = fs_;
     const auto it = key_of.find(path);
     f.checkpoint_key = it == key_of.end() ? "state" : it->second;
     HandedOver h = open_checkpoint(path, f);
-    for (const std::string& a : h.applied) fmt::print(stderr, "[campaign] {}: {}\n", path, a);
+    if (report)
+      for (const std::string& a : h.applied) fmt::print(stderr, "[campaign] {}: {}\n", path, a);
     return std::move(h.sim);
   };
 }
@@ -202,16 +203,21 @@ const FileKind<CampaignFile>& campaign_file_kind() {
 }
 
 namespace {
-Campaign read_campaign(Document d) {
+Campaign read_campaign(Document d, std::vector<std::string>* warnings) {
   CampaignFile f;
   read_file(campaign_file_kind(), f, d);
-  for (const std::string& w : d.warnings()) fmt::print(stderr, "crushprobe: warning: {}\n", w);
+  for (const std::string& w : d.warnings()) {
+    if (warnings) warnings->push_back(w);
+    else fmt::print(stderr, "crushprobe: warning: {}\n", w);
+  }
   return f.plan;
 }
 }  // namespace
 
-Campaign parse_campaign(const std::string& text, const std::string& source) { return read_campaign(Document::parse(text, source)); }
+Campaign parse_campaign(const std::string& text, const std::string& source) { return read_campaign(Document::parse(text, source), nullptr); }
 
-Campaign load_campaign(const std::string& path) { return read_campaign(Document::load(path, "campaign file")); }
+Campaign load_campaign(const std::string& path, std::vector<std::string>* warnings) {
+  return read_campaign(Document::load(path, "campaign file"), warnings);
+}
 
 }  // namespace cp

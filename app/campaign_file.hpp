@@ -20,6 +20,7 @@ struct CampaignFile {
 
 const schema::FileKind<CampaignFile>& campaign_file_kind();
 Campaign parse_campaign(const std::string& text, const std::string& source);
-Campaign load_campaign(const std::string& path);  // missing, unreadable, a directory, empty: InputError
+// Missing, unreadable, a directory, empty: InputError. The file's warnings go to stderr, or into *warnings.
+Campaign load_campaign(const std::string& path, std::vector<std::string>* warnings = nullptr);
 
 }  // namespace cp

@@ -34,7 +34,8 @@ int run_job(const JobConfig& c, bool resume = false);
 // The Table-2 row label: the preset, or for a job started from a checkpoint the preset whose N0 it has.
 std::string specimen_label(const JobConfig& c, uint64_t n0);
 int run_calibrate(const JobConfig& c);
-int run_campaign_command(const std::string& file, int threads, long max_tasks, bool gather);
+// schedule: "dynamic" (longest first, to whichever worker asks) or "static" (task k on rank k mod ranks).
+int run_campaign_command(const std::string& file, int threads, long max_tasks, bool gather, const std::string& schedule = "dynamic");
 int run_table2(const std::vector<std::string>& checkpoints);
 // Proximity spectrum of a checkpoint: <stem>.csv/.h5/.png (default stem: proximity_<name> beside it).
 int run_proximity(const std::string& checkpoint, const std::string& stem);

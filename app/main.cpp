@@ -25,6 +25,16 @@ using cp::sections::kMaxThreads;
 void require(bool ok, const std::string& option, const std::string& what) {
   if (!ok) throw cp::InputError(option + ": " + what);
 }
+// Under mpirun every rank parses the command line alike and refuses it alike (before MPI starts): only the
+// launcher's rank 0 prints the line (Open MPI, PMIx and PMI name the rank in the environment).
+bool quiet_rank() {
+  for (const char* v : {"OMPI_COMM_WORLD_RANK", "PMIX_RANK", "PMI_RANK"})
+    if (const char* r = std::getenv(v)) return std::atoi(r) > 0;
+  return false;
+}
+template <class... A> void refuse(fmt::format_string<A...> f, A&&... a) {
+  if (!quiet_rank()) fmt::print(stderr, f, std::forward<A>(a)...);
+}
 void print_warnings(const std::vector<std::string>& w) {
   for (const std::string& s : w) fmt::print(stderr, "crushprobe: warning: {}\n", s);
 }
@@ -86,8 +96,12 @@ int main(int argc, char** argv) {
   auto* camp = app.add_subcommand("campaign", "run a probe campaign (resumable; threads, and MPI ranks under mpirun)");
   camp->add_option("file", campfile, "campaign file (see probes/campaigns/)")->required();
   auto* camp_thr = camp->add_option("--threads", camp_threads, "OpenMP threads per rank (>= 1; default: the campaign file's)");
-  auto* camp_max = camp->add_option("--max-tasks", max_tasks, "stop after computing this many tasks on this rank; rerun to resume");
+  auto* camp_max = camp->add_option("--max-tasks", max_tasks, "stop after computing this many tasks (all ranks together); rerun to resume");
   camp->add_flag("--no-gather", no_gather, "do not build the tables at the end");
+  std::string schedule = "dynamic";
+  camp->add_option("--schedule", schedule,
+                   "dynamic: rank 0 hands out the next task, longest first, to whichever worker asks (default); static: task k "
+                   "on rank k mod ranks (for comparisons)");
 
   cp::set_command_line(argc, argv);
   cp::install_interrupt_handlers();  // SIGINT/SIGTERM: the step finishes, outputs are marked, exit 128 + signal
@@ -97,7 +111,7 @@ int main(int argc, char** argv) {
     for (const CLI::App* sc : app.get_subcommands([](const CLI::App*) { return true; })) names.push_back(sc->get_name());
     if (std::find(names.begin(), names.end(), argv[1]) == names.end()) {
       const std::string s = cp::schema::suggestion(argv[1], names);
-      fmt::print(stderr, "crushprobe: error: {}: unknown subcommand{} (crushprobe --help)\n", argv[1], s.empty() ? "" : "; did you mean '" + s + "'?");
+      refuse("crushprobe: error: {}: unknown subcommand{} (crushprobe --help)\n", argv[1], s.empty() ? "" : "; did you mean '" + s + "'?");
       return 2;
     }
   }
@@ -108,7 +122,7 @@ int main(int argc, char** argv) {
     // One line, as every refusal (CLI11 adds "Run with --help for more information." on a second).
     std::string what = e.what();
     std::replace(what.begin(), what.end(), '\n', ' ');
-    fmt::print(stderr, "crushprobe: error: {} (crushprobe --help)\n", what);
+    refuse("crushprobe: error: {} (crushprobe --help)\n", what);
     return 2;
   }
   try {
@@ -127,7 +141,7 @@ int main(int argc, char** argv) {
       require(!camp_thr->count() || camp_threads >= 1, "--threads", fmt::format("must be >= 1 (got {})", camp_threads));
       require(!camp_thr->count() || camp_threads <= kMaxThreads, "--threads", fmt::format("must be at most {} (got {})", kMaxThreads, camp_threads));
       require(!camp_max->count() || max_tasks >= 0, "--max-tasks", fmt::format("must be >= 0 (got {})", max_tasks));
-      return cp::run_campaign_command(campfile, camp_threads, max_tasks, !no_gather);
+      return cp::run_campaign_command(campfile, camp_threads, max_tasks, !no_gather, schedule);
     }
     if (calib->parsed()) {
       const cp::JobConfig c = cp::load_job_file(cfile);
@@ -177,16 +191,16 @@ int main(int argc, char** argv) {
     if (run_output->count()) c.output = output;
     return cp::run_job(c);
   } catch (const cp::InputError& e) {
-    fmt::print(stderr, "crushprobe: error: {}\n", e.what());
+    refuse("crushprobe: error: {}\n", e.what());
     return 2;
   } catch (const cp::RunFault& e) {
-    fmt::print(stderr, "crushprobe: run stopped: {}\n", e.what());
+    refuse("crushprobe: run stopped: {}\n", e.what());
     return 3;
   } catch (const cp::Interrupted& e) {
-    fmt::print(stderr, "crushprobe: {}; rerun the same command to resume\n", e.what());
+    refuse("crushprobe: {}; rerun the same command to resume\n", e.what());
     return 128 + e.signal;
   } catch (const std::exception& e) {
-    fmt::print(stderr, "crushprobe: internal error: {}\n", e.what());
+    refuse("crushprobe: internal error: {}\n", e.what());
     return 1;
   }
 }

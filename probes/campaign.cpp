@@ -1,17 +1,24 @@
 #include "probes/campaign.hpp"
 
 #include <fmt/core.h>
-#include <omp.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <condition_variable>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <memory>
 #include <set>
 #include <sstream>
+#include <thread>
+#include <tuple>
 
 #include "probes/decomposition.hpp"
+#include "probes/envelope.hpp"
 #include "solver/io/checkpoint.hpp"
+#include "solver/guards.hpp"
 #include "solver/io/io_util.hpp"
 #include "solver/specimen.hpp"
 
@@ -197,82 +204,390 @@ void prepare_states(const Campaign& c) {
   }
 }
 
-CampaignRunStats run_campaign(const Campaign& c, const CampaignRunOptions& o) {
-  const std::vector<CampaignTask> all = c.tasks();
-  std::vector<const CampaignTask*> todo;
-  CampaignRunStats st;
-  for (size_t k = 0; k < all.size(); ++k) {
-    if ((int)(k % (size_t)o.size) != o.rank) continue;
-    ++st.total;
-    if (read_task_result(c.result_path(all[k]), all[k].key)) ++st.skipped;
-    else todo.push_back(&all[k]);
+// ------------------------------------------------------------------------------------ task assignment
+double prior_task_cost(TaskModel m, bool crushing, size_t grains) {
+  // Seconds per task relative to an elastic probe (tiny campaign, 300 grains, 1 MPa, task_durations.csv of a
+  // 1-thread run): the load-unload tasks are two probes, pure crushing a reference probe plus the crushing run.
+  double w = 1.0;
+  switch (m) {
+    case TaskModel::Elastic: w = 1.0; break;
+    case TaskModel::NonCrushable: w = 1.1; break;
+    case TaskModel::Reference: w = crushing ? 1.3 : 1.1; break;
+    case TaskModel::LoadUnloadNonCrushable: w = 2.0; break;
+    case TaskModel::LoadUnloadReference: w = crushing ? 2.4 : 2.0; break;
+    case TaskModel::PureCrushing: w = 2.6; break;
   }
-  if (o.max_tasks >= 0 && (long)todo.size() > o.max_tasks) {
-    st.remaining = todo.size() - (size_t)o.max_tasks;
-    todo.resize((size_t)o.max_tasks);
+  return w * (double)std::max<size_t>(grains, 1);
+}
+
+std::vector<double> estimate_task_costs(const std::vector<CampaignTask>& tasks, const std::vector<double>& prior,
+                                        const std::map<std::string, double>& measured) {
+  if (measured.empty()) return prior;
+  // Ratio measured / prior of the finished tasks in each group, most specific first.
+  using Key = std::tuple<int, long, long, int>;  // (level, state, study, model); -1: any
+  std::map<Key, std::pair<double, double>> sums;  // key -> (measured, prior)
+  auto keys = [](const CampaignTask& t) {
+    const int m = (int)t.model;
+    return std::array<Key, 4>{Key{0, (long)t.state, (long)t.study, m}, Key{1, (long)t.state, -1, m}, Key{2, -1, -1, m}, Key{3, -1, -1, -1}};
+  };
+  for (size_t k = 0; k < tasks.size(); ++k) {
+    const auto it = measured.find(tasks[k].key);
+    if (it == measured.end() || !(it->second >= 0) || !(prior[k] > 0)) continue;
+    for (const Key& g : keys(tasks[k])) {
+      sums[g].first += it->second;
+      sums[g].second += prior[k];
+    }
   }
-  std::vector<Simulation> states(c.states.size());
+  if (sums.empty()) return prior;
+  std::vector<double> est(tasks.size());
+  for (size_t k = 0; k < tasks.size(); ++k) {
+    const auto it = measured.find(tasks[k].key);
+    if (it != measured.end() && it->second >= 0) {
+      est[k] = it->second;  // a finished task (recomputed only when its file was lost): its own duration
+      continue;
+    }
+    for (const Key& g : keys(tasks[k])) {
+      const auto s = sums.find(g);
+      if (s != sums.end() && s->second.second > 0) {
+        est[k] = prior[k] * s->second.first / s->second.second;
+        break;
+      }
+    }
+  }
+  return est;
+}
+
+std::vector<size_t> longest_first(const std::vector<double>& estimate, const std::vector<size_t>& todo) {
+  std::vector<size_t> o = todo;
+  std::stable_sort(o.begin(), o.end(), [&](size_t a, size_t b) {
+    if (estimate[a] != estimate[b]) return estimate[a] > estimate[b];
+    return a < b;
+  });
+  return o;
+}
+
+std::map<std::string, double> read_task_durations(const std::string& path) {
+  std::map<std::string, double> m;
+  std::ifstream in(path);
+  std::string line;
+  while (std::getline(in, line)) {
+    // key,seconds,rank: a line torn by a kill has no third field or no newline-terminated number.
+    const size_t a = line.find(','), b = a == std::string::npos ? a : line.find(',', a + 1);
+    if (b == std::string::npos || line.compare(0, a, "key") == 0) continue;
+    const std::string v = line.substr(a + 1, b - a - 1), r = line.substr(b + 1);
+    char* end = nullptr;
+    const double sec = std::strtod(v.c_str(), &end);
+    if (v.empty() || *end || !(sec >= 0) || !std::isfinite(sec) || r.empty()) continue;
+    m[line.substr(0, a)] = sec;
+  }
+  return m;
+}
+
+TaskDispatcher::TaskDispatcher(std::vector<CampaignTask> tasks, const std::vector<size_t>& order, std::vector<double> estimate,
+                               Schedule schedule, int ranks, int workers, size_t done_before, long max_tasks)
+    : tasks_(std::move(tasks)), est_(std::move(estimate)), per_rank_((size_t)std::max(ranks, 1), 0), workers_(std::max(workers, 1)),
+      before_(done_before), total_(tasks_.size()), max_tasks_(max_tasks) {
+  if (schedule == Schedule::Dynamic) {
+    queues_.assign(1, {});
+    for (auto it = order.rbegin(); it != order.rend(); ++it) queues_[0].push_back(*it);
+  } else {
+    std::vector<size_t> canon = order;
+    std::sort(canon.begin(), canon.end());
+    queues_.assign(per_rank_.size(), {});
+    for (auto it = canon.rbegin(); it != canon.rend(); ++it) queues_[*it % per_rank_.size()].push_back(*it);
+  }
+}
+
+long TaskDispatcher::next(const TaskReport& r) {
+  const auto now = std::chrono::steady_clock::now();
+  std::lock_guard<std::mutex> lock(m_);
+  if (r.task >= 0) {
+    running_.erase(r.task);
+    if (r.outcome == TaskReport::Failed) {
+      ++failed_;
+    } else if (r.outcome == TaskReport::Done) {
+      ++finished_;
+      if (r.rank >= 0 && (size_t)r.rank < per_rank_.size()) ++per_rank_[(size_t)r.rank];
+      measured_s_ += r.seconds;
+      measured_est_ += est_[(size_t)r.task];
+      if (on_done) on_done(tasks_[(size_t)r.task], r.seconds, r.rank);
+    }
+  }
+  if (r.outcome != TaskReport::Done || r.stop || interrupt_requested()) stop_ = true;
+  if (stop_ || (max_tasks_ >= 0 && (long)granted_ >= max_tasks_)) return -1;
+  std::vector<size_t>& q = queues_[queues_.size() == 1 ? 0 : (size_t)r.rank % queues_.size()];
+  if (q.empty()) return -1;
+  const size_t k = q.back();
+  q.pop_back();
+  ++granted_;
+  running_[(long)k] = now;
+  return (long)k;
+}
+
+double TaskDispatcher::eta_locked(std::chrono::steady_clock::time_point now) const {
+  if (finished_ == 0 || !(measured_est_ > 0)) return -1;
+  const double scale = measured_s_ / measured_est_;
+  double queued = 0, running = 0, longest = 0;
+  long room = max_tasks_ < 0 ? -1 : max_tasks_ - (long)granted_;
+  for (const auto& q : queues_)
+    for (auto it = q.rbegin(); it != q.rend() && room != 0; ++it, --room) queued += est_[*it] * scale;
+  if (stop_) queued = 0;
+  for (const auto& [k, t0] : running_) {
+    const double left = std::max(0.0, est_[(size_t)k] * scale - std::chrono::duration<double>(now - t0).count());
+    running += left;
+    longest = std::max(longest, left);
+  }
+  return std::max((queued + running) / workers_, longest);
+}
+
+double TaskDispatcher::eta_seconds() const {
+  std::lock_guard<std::mutex> lock(m_);
+  return eta_locked(std::chrono::steady_clock::now());
+}
+size_t TaskDispatcher::finished() const {
+  std::lock_guard<std::mutex> lock(m_);
+  return finished_;
+}
+size_t TaskDispatcher::remaining() const {
+  std::lock_guard<std::mutex> lock(m_);
+  return total_ - before_ - finished_;
+}
+bool TaskDispatcher::stopped() const {
+  std::lock_guard<std::mutex> lock(m_);
+  return stop_;
+}
+
+std::string TaskDispatcher::progress_line() const {
+  const auto now = std::chrono::steady_clock::now();
+  std::lock_guard<std::mutex> lock(m_);
+  const double el = std::chrono::duration<double>(now - start).count(), eta = eta_locked(now);
+  std::string s = fmt::format("[campaign] tasks {}/{} ({} done before), {} running, {} failed, elapsed {:.0f} s, ETA {}", before_ + finished_,
+                              total_, before_, running_.size(), failed_, el, eta < 0 ? std::string("after the first task") : fmt::format("{:.0f} s", eta));
+  if (per_rank_.size() > 1) {
+    s += " (";
+    for (size_t r = 0; r < per_rank_.size(); ++r) s += fmt::format("{}rank {}: {}", r ? ", " : "", r, per_rank_[r]);
+    s += ")";
+  }
+  return s;
+}
+
+namespace {
+Simulation open_campaign_state(const Campaign& c, size_t s, bool report) {
+  Simulation sim;
+  if (c.open_state) {
+    sim = c.open_state(c.states[s].checkpoint, report);
+  } else {
+    read_checkpoint(sim, c.states[s].checkpoint);
+    sim.init();
+  }
+  sim.set_threads(1);
+  return sim;
+}
+}  // namespace
+
+CampaignRun prepare_campaign_run(const Campaign& c, const CampaignRunOptions& o) {
+  CampaignRun run;
+  run.tasks = c.tasks();
+  for (size_t k = 0; k < run.tasks.size(); ++k) {
+    if (read_task_result(c.result_path(run.tasks[k]), run.tasks[k].key)) ++run.skipped;
+    else run.todo.push_back(k);
+  }
+  run.states.resize(c.states.size());
   std::vector<bool> need(c.states.size(), false);
-  for (const CampaignTask* t : todo) need[t->state] = true;
+  for (size_t k : run.todo) need[run.tasks[k].state] = true;
+  std::vector<size_t> grains(c.states.size(), 1);
   for (size_t s = 0; s < c.states.size(); ++s)
     if (need[s]) {
-      if (c.open_state) {
-        states[s] = c.open_state(c.states[s].checkpoint);
-      } else {
-        read_checkpoint(states[s], c.states[s].checkpoint);
-        states[s].init();
-      }
-      states[s].set_threads(1);
+      run.states[s] = open_campaign_state(c, s, o.report);
+      grains[s] = run.states[s].p.size();
     }
+  std::vector<double> prior(run.tasks.size());
+  for (size_t k = 0; k < run.tasks.size(); ++k) prior[k] = prior_task_cost(run.tasks[k].model, c.crushing.enabled, grains[run.tasks[k].state]);
+  const std::map<std::string, double> measured = read_task_durations(c.output + "/task_durations.csv");
+  run.estimate = estimate_task_costs(run.tasks, prior, measured);
+  run.measured = run.estimate != prior;
+  run.order = longest_first(run.estimate, run.todo);
   std::error_code ec;  // after the states were read: a bad state writes nothing
   fs::create_directories(c.output + "/results", ec);
   if (ec) throw InputError(c.source + ": key 'campaign.output': cannot create '" + c.output + "/results'");
-  const int threads = o.threads > 0 ? o.threads : c.threads;
-  const auto t0 = std::chrono::steady_clock::now();
-  size_t done = 0;
-  std::string error;
-  bool bad_input = false;  // the first error's kind: bad input (exit 2) or an internal error (exit 1)
-  std::exception_ptr interrupt, fault;  // a signal (exit 128 + signal) or a run-time fault (exit 3)
-#pragma omp parallel for schedule(dynamic, 1) num_threads(threads)
-  for (size_t j = 0; j < todo.size(); ++j) {
-    try {
-      const TaskResult r = run_task(c, *todo[j], states[todo[j]->state]);
-      write_task_result(c.result_path(*todo[j]), r);
-    } catch (const Interrupted& e) {  // the finished tasks are on disk: a rerun resumes
-#pragma omp critical(campaign_error)
-      if (!interrupt) interrupt = std::current_exception();
-    } catch (const RunFault& e) {
-#pragma omp critical(campaign_error)
-      if (!fault) fault = std::make_exception_ptr(RunFault(todo[j]->key + ": " + e.what(), e.step, e.grain, e.quantity));
-    } catch (const std::exception& e) {
-#pragma omp critical(campaign_error)
-      if (error.empty()) {
-        error = todo[j]->key + ": " + e.what();
-        bad_input = dynamic_cast<const InputError*>(&e) != nullptr;
+  return run;
+}
+
+CampaignRunStats execute_campaign_run(const Campaign& c, CampaignRun& run, const CampaignRunOptions& o) {
+  using clock = std::chrono::steady_clock;
+  const auto t0 = clock::now();
+  const int threads = std::max(1, o.threads > 0 ? o.threads : c.threads);
+  const bool distributed = o.size > 1;
+  if (distributed && !o.transport) throw std::logic_error("execute_campaign_run: several ranks need a transport");
+  const bool dispatcher_here = o.rank == 0;
+  CampaignRunStats st;
+  st.total = run.tasks.size();
+  st.skipped = run.skipped;
+
+  // Rank 0 holds the dispatcher and the duration log.
+  std::unique_ptr<TaskDispatcher> disp;
+  std::FILE* log = nullptr;
+  if (dispatcher_here) {
+    const int workers = threads + (distributed ? o.transport->remote_workers : 0);
+    disp = std::make_unique<TaskDispatcher>(run.tasks, run.order, run.estimate, o.schedule, o.size, workers, run.skipped, o.max_tasks);
+    disp->start = t0;
+    const std::string lp = c.output + "/task_durations.csv";
+    const bool fresh = !fs::exists(lp);
+    log = std::fopen(lp.c_str(), "a");
+    if (log && fresh) std::fputs("key,seconds,rank\n", log);
+    if (log) std::fflush(log);
+    disp->on_done = [log](const CampaignTask& t, double sec, int rank) {
+      if (!log) return;
+      std::fprintf(log, "%s,%.3f,%d\n", t.key.c_str(), sec, rank);
+      std::fflush(log);
+    };
+    if (o.progress)
+      fmt::print(stderr, "[campaign] {} tasks, {} done before, {} to do on {} rank(s) x {} thread(s), {}{}\n", st.total, st.skipped,
+                 run.todo.size(), o.size, threads, o.schedule == Schedule::Dynamic ? "longest first" : "static (task k on rank k mod ranks)",
+                 o.schedule == Schedule::Dynamic ? (run.measured ? " (estimates from measured durations)" : " (estimates from model and grains)") : "");
+  }
+
+  // Another rank's workers ask through the main thread, which alone talks to rank 0.
+  struct Slot {
+    TaskReport r;
+    bool pending = false, ready = false;
+    long answer = -1;
+  };
+  std::mutex m;
+  std::condition_variable cv_service, cv_workers;
+  std::vector<Slot> slots((size_t)threads);
+  int alive = threads;
+  size_t computed = 0;
+  double busy = 0, finish = 0;
+  std::exception_ptr first_error;
+  auto ask = [&](int w, const TaskReport& r) -> long {
+    if (dispatcher_here) return disp->next(r);
+    std::unique_lock<std::mutex> lock(m);
+    slots[(size_t)w].r = r;
+    slots[(size_t)w].pending = true;
+    slots[(size_t)w].ready = false;
+    cv_service.notify_all();
+    cv_workers.wait(lock, [&] { return slots[(size_t)w].ready; });
+    return slots[(size_t)w].answer;
+  };
+  auto worker = [&](int w) {
+    TaskReport r;
+    r.rank = o.rank;
+    for (;;) {
+      if (interrupt_requested()) r.stop = true;  // a signal between tasks: stop handing out
+      const long k = ask(w, r);
+      if (k < 0) break;
+      const CampaignTask& t = run.tasks[(size_t)k];
+      const auto a = clock::now();
+      r = TaskReport{};
+      r.rank = o.rank;
+      r.task = k;
+      try {
+        const TaskResult res = run_task(c, t, run.states[t.state]);
+        write_task_result(c.result_path(t), res);
+      } catch (const Interrupted&) {  // the finished tasks are on disk: a rerun resumes
+        r.outcome = TaskReport::Interrupted;
+        std::lock_guard<std::mutex> lock(m);
+        if (!first_error) first_error = std::current_exception();
+      } catch (const RunFault& e) {
+        r.outcome = TaskReport::Failed;
+        std::lock_guard<std::mutex> lock(m);
+        if (!first_error) first_error = std::make_exception_ptr(RunFault(t.key + ": " + e.what(), e.step, e.grain, e.quantity));
+      } catch (const InputError& e) {
+        r.outcome = TaskReport::Failed;
+        std::lock_guard<std::mutex> lock(m);
+        if (!first_error) first_error = std::make_exception_ptr(InputError(c.source + ": task " + t.key + ": " + e.what()));
+      } catch (const std::exception& e) {
+        r.outcome = TaskReport::Failed;
+        std::lock_guard<std::mutex> lock(m);
+        if (!first_error) first_error = std::make_exception_ptr(std::runtime_error(c.source + ": task " + t.key + ": " + e.what()));
       }
+      r.seconds = std::chrono::duration<double>(clock::now() - a).count();
+      std::lock_guard<std::mutex> lock(m);
+      busy += r.seconds;
+      if (r.outcome == TaskReport::Done) ++computed;
+      cv_service.notify_all();
     }
-#pragma omp critical(campaign_progress)
-    {
-      ++done;
+    std::lock_guard<std::mutex> lock(m);
+    --alive;
+    finish = std::chrono::duration<double>(clock::now() - t0).count();
+    cv_service.notify_all();
+  };
+  std::vector<std::thread> pool;
+  for (int w = 0; w < threads; ++w) pool.emplace_back(worker, w);
+
+  // The service loop of the calling thread: answers the other ranks (rank 0) or forwards this rank's requests
+  // (other ranks), and prints the progress line.
+  int remote_stopped = 0;
+  const int remote = dispatcher_here && distributed ? o.transport->remote_workers : 0;
+  auto last_line = clock::now();
+  size_t last_finished = 0;
+  for (;;) {
+    if (dispatcher_here) {
+      TaskReport r;
+      while (remote > remote_stopped && o.transport->poll(r)) {
+        const long k = disp->next(r);
+        o.transport->answer(r.rank, k);
+        if (k < 0) ++remote_stopped;
+      }
       if (o.progress) {
-        const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-        fmt::print(stderr, "[campaign rank {}] probes {}/{} ({} done before)  elapsed {:.0f}s  ETA {:.0f}s\n", o.rank,
-                   st.skipped + done, st.total, st.skipped, el, el / done * (todo.size() - done));
+        const auto now = clock::now();
+        const size_t f = disp->finished();
+        const double since = std::chrono::duration<double>(now - last_line).count();
+        if ((f != last_finished && since >= o.progress_s) || since >= o.quiet_s) {
+          fmt::print(stderr, "{}\n", disp->progress_line());
+          last_line = now;
+          last_finished = f;
+        }
       }
+      std::unique_lock<std::mutex> lock(m);
+      if (alive == 0 && remote_stopped >= remote) break;
+      cv_service.wait_for(lock, distributed ? std::chrono::milliseconds(2) : std::chrono::milliseconds(200));
+    } else {
+      std::unique_lock<std::mutex> lock(m);
+      Slot* s = nullptr;
+      for (Slot& x : slots)
+        if (x.pending) s = &x;
+      if (s) {
+        const TaskReport r = s->r;
+        s->pending = false;
+        lock.unlock();
+        const long k = o.transport->ask(r);
+        lock.lock();
+        s->answer = k;
+        s->ready = true;
+        cv_workers.notify_all();
+        continue;
+      }
+      if (alive == 0) break;
+      cv_service.wait_for(lock, std::chrono::milliseconds(50));
     }
   }
-  if (interrupt) std::rethrow_exception(interrupt);
-  if (fault) std::rethrow_exception(fault);
-  if (!error.empty()) {
-    if (bad_input) throw InputError(c.source + ": task " + error);
-    throw std::runtime_error(c.source + ": task " + error);
+  for (std::thread& t : pool) t.join();
+  if (log) std::fclose(log);
+  st.computed = computed;
+  st.busy_s = busy;
+  st.finish_s = finish;
+  if (disp) {
+    st.remaining = disp->remaining();
+    if (o.progress) fmt::print(stderr, "{}\n", disp->progress_line());
   }
-  st.computed = todo.size();
+  if (first_error) std::rethrow_exception(first_error);
+  if (disp && st.remaining > 0)
+    if (const int sig = interrupt_requested())
+      throw Interrupted(fmt::format("interrupted by signal {} ({} task(s) left)", sig, st.remaining), sig);
   return st;
 }
 
+CampaignRunStats run_campaign(const Campaign& c, const CampaignRunOptions& o) {
+  CampaignRun run = prepare_campaign_run(c, o);
+  return execute_campaign_run(c, run, o);
+}
+
 // ----------------------------------------------------------------------------------------------- gather
-ResultsTable campaign_table(const Campaign& c, size_t state, size_t study) {
+namespace {
+// The task results of one state and study, by (direction, model).
+std::map<std::pair<int, TaskModel>, TaskResult> study_results(const Campaign& c, size_t state, size_t study) {
   std::map<std::pair<int, TaskModel>, TaskResult> res;
   for (const CampaignTask& t : c.tasks()) {
     if (t.state != state || t.study != study) continue;
@@ -280,6 +595,12 @@ ResultsTable campaign_table(const Campaign& c, size_t state, size_t study) {
     if (!r) throw InputError(c.result_path(t) + ": missing or incomplete task result (run the campaign again)");
     res[{t.direction, t.model}] = *r;
   }
+  return res;
+}
+}  // namespace
+
+ResultsTable campaign_table(const Campaign& c, size_t state, size_t study) {
+  const std::map<std::pair<int, TaskModel>, TaskResult> res = study_results(c, state, study);
   auto has = [&](TaskModel m) { return std::find(c.models.begin(), c.models.end(), m) != c.models.end(); };
   ResultsTable tab;
   auto col = [&](const std::string& name, auto fn) {
@@ -341,6 +662,61 @@ ResultsTable campaign_table(const Campaign& c, size_t state, size_t study) {
   return tab;
 }
 
+ResultsTable campaign_summary(const Campaign& c) {
+  using TM = TaskModel;
+  auto has = [&](TaskModel m) { return std::find(c.models.begin(), c.models.end(), m) != c.models.end(); };
+  ResultsTable sum;
+  for (size_t s = 0; s < c.states.size(); ++s)
+    for (size_t u = 0; u < c.studies.size(); ++u) {
+      const auto res = study_results(c, s, u);
+      auto vec = [&](TaskModel m, const std::string& pre) {
+        std::vector<std::array<double, 3>> v;
+        for (int d = 0; d < c.directions; ++d) {
+          const TaskResult& r = res.at({d, m});
+          v.push_back({r.get(pre + "x"), r.get(pre + "y"), r.get(pre + "z")});
+        }
+        return v;
+      };
+      auto diff = [](std::vector<std::array<double, 3>> a, const std::vector<std::array<double, 3>>& b) {
+        for (size_t d = 0; d < a.size(); ++d)
+          for (int k = 0; k < 3; ++k) a[d][k] -= b[d][k];
+        return a;
+      };
+      std::vector<double> alpha;
+      for (int d = 0; d < c.directions; ++d) alpha.push_back(res.at({d, c.models[0]}).get("alpha_deg"));
+      std::vector<SummaryComponent> comps;
+      if (has(TM::Reference)) comps.push_back({0, "total", vec(TM::Reference, "de_")});
+      if (has(TM::Elastic)) comps.push_back({1, "elastic", vec(TM::Elastic, "de_")});
+      if (has(TM::NonCrushable) && has(TM::Elastic)) comps.push_back({2, "plastic_uncrushable", diff(vec(TM::NonCrushable, "de_"), vec(TM::Elastic, "de_"))});
+      if (has(TM::Reference) && has(TM::NonCrushable)) comps.push_back({3, "plastic_crushing", diff(vec(TM::Reference, "de_"), vec(TM::NonCrushable, "de_"))});
+      if (has(TM::Reference) && has(TM::Elastic)) comps.push_back({4, "plastic", diff(vec(TM::Reference, "de_"), vec(TM::Elastic, "de_"))});
+      if (has(TM::LoadUnloadReference) && has(TM::LoadUnloadNonCrushable))
+        comps.push_back({5, "plastic_crushing_load_unload", diff(vec(TM::LoadUnloadReference, "residual_"), vec(TM::LoadUnloadNonCrushable, "residual_"))});
+      if (has(TM::PureCrushing)) comps.push_back({6, "pure_crushing", vec(TM::PureCrushing, "de_")});
+      const ResultsTable part = summary_rows(alpha, comps);
+      if (sum.names.empty()) {
+        sum.add("state", {});
+        sum.add("study", {});
+        for (const std::string& n : part.names) sum.add(n, {});
+      }
+      const size_t rows = comps.size();
+      for (size_t i = 0; i < rows; ++i) sum.cols[0].push_back((double)s), sum.cols[1].push_back((double)u);
+      for (size_t k = 0; k < part.names.size(); ++k) sum.cols[k + 2].insert(sum.cols[k + 2].end(), part.cols[k].begin(), part.cols[k].end());
+      for (const auto& [k, v] : part.attrs) sum.attrs[k] = v;
+    }
+  const fs::path base = fs::absolute(fs::path(c.source)).parent_path();
+  sum.attrs["campaign"] = fs::path(c.source).filename().string();
+  if (!c.settings.empty()) sum.attrs["settings"] = c.settings;
+  for (size_t s = 0; s < c.states.size(); ++s)
+    sum.attrs["state_" + std::to_string(s)] = c.states[s].name + " (" + fs::relative(c.states[s].checkpoint, base).string() + ")";
+  for (size_t u = 0; u < c.studies.size(); ++u) sum.attrs["study_" + std::to_string(u)] = c.studies[u].name;
+  sum.attrs["angle_convention"] = c.probe.convention + " (rendulic: alpha = atan(dz/dr), dr = sqrt(2) dx, paper eqs 9-10)";
+  sum.attrs["strain_sign"] = "compression positive";
+  sum.attrs["fits"] = "truncated cosine |de| = max(0, A cos(alpha - alpha0) + B) over the campaign's directions (needs >= 4; "
+                      "otherwise 0); flow: magnitude-weighted mean direction of the component's strain increments";
+  return sum;
+}
+
 size_t gather_campaign(const Campaign& c) {
   std::error_code ec;
   fs::create_directories(c.output + "/tables", ec);
@@ -348,6 +724,8 @@ size_t gather_campaign(const Campaign& c) {
   for (size_t s = 0; s < c.states.size(); ++s)
     for (size_t u = 0; u < c.studies.size(); ++u, ++n)
       campaign_table(c, s, u).write(c.output + "/tables/" + c.states[s].name + "__" + c.studies[u].name);
+  // No "__" in the name: it cannot be the table of a state and study.
+  campaign_summary(c).write(c.output + "/tables/campaign_summary");
   return n;
 }
 

@@ -1,11 +1,16 @@
 // Probe campaigns (issue 5): initial states x studies x probe directions x models, read from a TOML file
-// (probes/campaigns/*.toml), expanded to a flat list of tasks with stable keys, run concurrently (OpenMP
-// threads within a process, tasks k -> rank k mod size across MPI ranks; every probe single-threaded, so
-// results do not depend on either), one atomic result file per task (a killed campaign resumes where it
-// stopped), gathered into one table per state and study with the decomposition columns (eqs 13, 15, 16).
+// (probes/campaigns/*.toml), expanded to a flat list of tasks with stable keys, run concurrently (worker threads
+// within a process, MPI ranks across processes; every probe single-threaded, so results do not depend on
+// either), one atomic result file per task (a killed campaign resumes where it stopped), gathered into one table
+// per state and study with the decomposition columns (eqs 13, 15, 16) and a campaign summary of fits and flow
+// directions. Tasks are handed out dynamically (issue 11): one dispatcher (rank 0) gives the next unfinished
+// task, longest first by an estimate of its cost, to whichever worker of whichever rank asks; the measured
+// durations are kept in <output>/task_durations.csv and order the tasks of a resumed campaign.
 #pragma once
+#include <chrono>
 #include <functional>
 #include <map>
+#include <mutex>
 #include <optional>
 #include <string>
 #include <vector>
@@ -75,7 +80,8 @@ struct Campaign {
   ConfinementSpec confinement;
   // Opens a state's checkpoint for the probes (the state handover of the campaign file: app/handover.hpp);
   // empty: the checkpoint as it is.
-  std::function<Simulation(const std::string& checkpoint)> open_state;
+  // report: print the settings applied to it (one rank of an MPI run prints them).
+  std::function<Simulation(const std::string& checkpoint, bool report)> open_state;
   std::string settings;     // the file's settings over its states' own, recorded in every table ("" if none)
   std::vector<CampaignTask> tasks() const;  // state-major, then study, direction, model: stable order
   std::string result_path(const CampaignTask& t) const;  // output/results/<stem>.csv
@@ -95,23 +101,129 @@ std::optional<TaskResult> read_task_result(const std::string& path, const std::s
 // Makes the missing checkpoints that have a preparation block (call on one rank only, before run).
 void prepare_states(const Campaign& c);
 
+// ------------------------------------------------------------------------------------ task assignment
+// A priori relative cost of a task: the probes it runs, weighted by model (a crushing reference probe costs more
+// than a non-crushable one, which costs more than an elastic one; a load-unload task is two probes, a pure-
+// crushing task a reference probe plus the crushing run), times the grains of its state. Measured on the tiny
+// campaign (probes/campaigns/tiny_point.toml, task_durations.csv): see the weights in campaign.cpp.
+double prior_task_cost(TaskModel m, bool crushing, size_t grains);
+// Estimated cost of every task of `tasks`: with no measured durations, the prior cost; with measured durations
+// (seconds, by task key, of finished tasks), the prior cost times the ratio measured / prior of the finished
+// tasks of the most specific group that has one: same state, study and model; same state and model; same
+// model; all. Then every estimate is in seconds.
+std::vector<double> estimate_task_costs(const std::vector<CampaignTask>& tasks, const std::vector<double>& prior,
+                                        const std::map<std::string, double>& measured);
+// The order tasks are handed out: the indices of `todo`, longest estimate first; equal estimates in canonical
+// (task list) order, so every rank and every run computes the same order.
+std::vector<size_t> longest_first(const std::vector<double>& estimate, const std::vector<size_t>& todo);
+// Measured durations of <output>/task_durations.csv ("key,seconds,rank" lines; the last line of a key wins; a
+// torn or malformed line is ignored). Missing file: empty.
+std::map<std::string, double> read_task_durations(const std::string& path);
+
+// Dynamic: one queue, longest first, for every worker of every rank. Static: task k on rank k mod ranks, in
+// canonical order (the assignment before issue 11; kept for comparisons).
+enum class Schedule { Dynamic, Static };
+
+// What a worker tells the dispatcher when it asks for a task: the task it has just finished, if any.
+struct TaskReport {
+  enum Outcome { Done = 0, Failed = 1, Interrupted = 2 };
+  int rank = 0;
+  long task = -1;        // index into Campaign::tasks() of the task just finished; -1: none (first request)
+  double seconds = 0;    // its duration
+  int outcome = Done;    // Failed or Interrupted: no result file; hand out nothing more
+  bool stop = false;     // the worker saw a signal: hand out nothing more
+};
+
+// Hands out the unfinished tasks (thread-safe). Stops (answers -1) when its queues are empty, after max_tasks
+// grants, after a report of a failure, an interruption or a stop, or once a signal was requested in this process.
+class TaskDispatcher {
+ public:
+  TaskDispatcher(std::vector<CampaignTask> tasks, const std::vector<size_t>& order, std::vector<double> estimate, Schedule schedule,
+                 int ranks, int workers, size_t done_before, long max_tasks);
+  long next(const TaskReport& r);  // records r; the next task for r.rank, or -1: stop
+  // Called (under the dispatcher's lock) for every finished task: the duration log.
+  std::function<void(const CampaignTask&, double seconds, int rank)> on_done;
+  // "tasks 12/48 (6 before), 2 running, 0 failed, elapsed 35 s, ETA 80 s (rank 0: 5, rank 1: 7)".
+  // The ETA: the estimates of the tasks not finished, scaled by measured / estimated of the tasks finished in
+  // this run, spread over the workers, and no less than the longest remainder of a running task.
+  std::string progress_line() const;
+  double eta_seconds() const;  // < 0: not known yet (no task finished in this run)
+  size_t finished() const;     // in this run
+  size_t remaining() const;    // not finished: queued or running
+  bool stopped() const;
+  std::chrono::steady_clock::time_point start = std::chrono::steady_clock::now();
+
+ private:
+  double eta_locked(std::chrono::steady_clock::time_point now) const;
+  mutable std::mutex m_;
+  std::vector<CampaignTask> tasks_;
+  std::vector<double> est_;
+  std::vector<std::vector<size_t>> queues_;  // one (dynamic) or one per rank (static), front = back of vector
+  std::map<long, std::chrono::steady_clock::time_point> running_;
+  std::vector<size_t> per_rank_;
+  int workers_;
+  size_t before_, total_, granted_ = 0, finished_ = 0, failed_ = 0;
+  long max_tasks_;
+  bool stop_ = false;
+  double measured_s_ = 0, measured_est_ = 0;
+};
+
+// The MPI side of a distributed run (app/campaign_cmd.cpp): probes/ has no MPI. Every call is made by the
+// thread that called execute_campaign_run (MPI_THREAD_FUNNELED suffices).
+struct CampaignTransport {
+  // Rank 0: a waiting request of another rank, if any (non-blocking), and the answer to it.
+  std::function<bool(TaskReport& r)> poll;
+  std::function<void(int rank, long task)> answer;
+  // Another rank: send the report to rank 0 and wait for its answer.
+  std::function<long(const TaskReport& r)> ask;
+  int remote_workers = 0;  // rank 0: the worker threads of all other ranks
+};
+
 struct CampaignRunOptions {
-  int threads = 0;        // 0: the campaign's
-  int rank = 0, size = 1; // task k runs on rank k mod size
-  long max_tasks = -1;    // >= 0: stop after computing this many tasks on this rank (tests, partial runs)
-  bool progress = true;   // probes done / total and ETA on stderr
+  int threads = 0;        // worker threads of this process; 0: the campaign's
+  int rank = 0, size = 1;
+  Schedule schedule = Schedule::Dynamic;
+  long max_tasks = -1;    // >= 0: compute at most this many tasks in this run, all ranks together (tests, partial runs)
+  bool progress = true;   // rank 0: a progress line with the ETA on stderr at most every progress_s, at least every quiet_s
+  double progress_s = 10, quiet_s = 60;
+  bool report = true;     // print the settings applied to the states (one rank of several)
+  const CampaignTransport* transport = nullptr;  // required when size > 1
 };
 struct CampaignRunStats {
-  size_t total = 0;       // tasks of this rank
-  size_t skipped = 0;     // already done (complete result file)
-  size_t computed = 0;
-  size_t remaining = 0;   // left undone (max_tasks)
+  size_t total = 0;       // tasks of the campaign
+  size_t skipped = 0;     // already done when the run started (complete result file)
+  size_t computed = 0;    // by this process
+  size_t remaining = 0;   // rank 0: left undone at the end (max_tasks, a failure, a signal)
+  double busy_s = 0;      // this process's workers, summed
+  double finish_s = 0;    // when this process's last worker stopped, from the start of execute_campaign_run
 };
+
+// A run prepared: the unfinished tasks, the opened states, the order. Reading the result files and opening
+// the states is all that can fail on bad input: every rank of an MPI run prepares, and all agree before work.
+struct CampaignRun {
+  std::vector<CampaignTask> tasks;
+  std::vector<size_t> todo;          // unfinished, canonical order
+  std::vector<size_t> order;         // the order they are handed out
+  std::vector<double> estimate;      // per task
+  bool measured = false;             // estimates from measured durations (seconds)
+  std::vector<Simulation> states;    // opened where a task needs them
+  size_t skipped = 0;
+};
+CampaignRun prepare_campaign_run(const Campaign& c, const CampaignRunOptions& o);
+CampaignRunStats execute_campaign_run(const Campaign& c, CampaignRun& run, const CampaignRunOptions& o);
+// Both, in one process (tests, a run without MPI).
 CampaignRunStats run_campaign(const Campaign& c, const CampaignRunOptions& o);
 
 // Reads every task file and writes output/tables/<state>__<study>.csv/.h5 (one row per direction).
 // Returns the number of tables; throws InputError when a task file is missing or incomplete.
+// Also writes output/tables/campaign_summary.csv/.json/.h5 (campaign_summary()).
 size_t gather_campaign(const Campaign& c);
 ResultsTable campaign_table(const Campaign& c, size_t state, size_t study);
+// One row per state x study x strain component: the truncated-cosine fit of the component's magnitude over the
+// directions and its plastic flow direction (probes/envelope.hpp summary_rows(), as envelope_summary.csv).
+// Components (codes of `component`): total (ref), elastic (e), plastic_uncrushable (ep - e), plastic_crushing
+// (ref - ep), plastic (ref - e), plastic_crushing_load_unload (residual lu_ref - lu_ep), pure_crushing (pure),
+// each where the campaign has its models; state and study are indices, their names in the attributes.
+ResultsTable campaign_summary(const Campaign& c);
 
 }  // namespace cp

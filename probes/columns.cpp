@@ -26,8 +26,12 @@ const std::vector<ColumnInfo>& column_dictionary() {
       {"steps_<m>", "1", true, "time steps the probe took"},
       {"residual_[rz]_<m>", "-", false, "Rendulic residual strain after load and unload (paper §3.2)"},
       {"unload_events_<m>", "1", true, "crushing events during the unloading half of a load-unload probe"},
-      // envelope_summary.csv
-      {"component", "1", true, "0 total, 1 elastic, 2 plastic-uncrushable, 3 plastic-crushing (names in the attributes)"},
+      // envelope_summary.csv and a campaign's tables/campaign_summary.csv (one row per state x study x component)
+      {"state", "1", true, "campaign summary: index of the initial state ([[state]] order; names in the attributes state_<i>)"},
+      {"study", "1", true, "campaign summary: index of the study (names in the attributes study_<i>)"},
+      {"component", "1", true, "strain component of the row: 0 total (ref), 1 elastic (e), 2 plastic-uncrushable (ep - e), 3 "
+                               "plastic-crushing (ref - ep); campaign summaries also 4 plastic (ref - e), 5 plastic-crushing of the "
+                               "load-unload probes (residual lu_ref - lu_ep), 6 pure crushing (names in the attributes component_<i>)"},
       {"fit_A", "-", false, "truncated-cosine fit |de| = A cos(alpha - alpha0) + B: amplitude"},
       {"fit_A_err", "-", false, "standard error of fit_A"},
       {"fit_alpha0_deg", "deg", false, "truncated-cosine fit: direction of the largest strain"},

@@ -193,34 +193,40 @@ ResultsTable Envelope::table() const {
   return t;
 }
 
-ResultsTable Envelope::summary() const {
-  std::vector<double> a, mag[4], r[4], z[4];
-  for (const auto& p : probes) {
-    a.push_back(p.ref.alpha_deg);
-    const std::array<double, 3> v[4] = {p.de(), p.de_e(), p.de_pu(), p.de_pc()};
-    for (int k = 0; k < 4; ++k) {
-      const Rendulic e = Rendulic::of(v[k]);
-      r[k].push_back(e.r);
-      z[k].push_back(e.z);
-      mag[k].push_back(e.norm());
-    }
-  }
+ResultsTable summary_rows(const std::vector<double>& a, const std::vector<SummaryComponent>& comps) {
   ResultsTable t;
-  const char* names[4] = {"total", "elastic", "plastic_uncrushable", "plastic_crushing"};
   std::vector<double> A, sA, a0, sa0, B, sB, flow, sflow, used, kind;
-  for (int k = 0; k < 4; ++k) {
-    const CosineFit f = fit_truncated_cosine(a, mag[k]);
-    const FlowDirection fd = flow_direction(r[k], z[k]);
-    kind.push_back(k);
+  for (const SummaryComponent& c : comps) {
+    std::vector<double> mag, r, z;
+    for (const auto& v : c.de) {
+      const Rendulic e = Rendulic::of(v);
+      r.push_back(e.r);
+      z.push_back(e.z);
+      mag.push_back(e.norm());
+    }
+    const CosineFit f = fit_truncated_cosine(a, mag);
+    const FlowDirection fd = flow_direction(r, z);
+    kind.push_back(c.code);
     A.push_back(f.A), sA.push_back(f.sA), a0.push_back(f.a0_deg), sa0.push_back(f.sa0_deg), B.push_back(f.B), sB.push_back(f.sB);
     flow.push_back(fd.mean_deg), sflow.push_back(fd.scatter_deg), used.push_back(fd.used);
-    t.attrs[std::string("component_") + std::to_string(k)] = names[k];
+    t.attrs[std::string("component_") + std::to_string(c.code)] = c.name;
   }
   t.add("component", kind);
   t.add("fit_A", A), t.add("fit_A_err", sA), t.add("fit_alpha0_deg", a0), t.add("fit_alpha0_err_deg", sa0);
   t.add("fit_B", B), t.add("fit_B_err", sB);
   t.add("flow_direction_deg", flow), t.add("flow_scatter_deg", sflow), t.add("flow_probes_used", used);
   return t;
+}
+
+ResultsTable Envelope::summary() const {
+  std::vector<double> a;
+  std::vector<SummaryComponent> c = {{0, "total", {}}, {1, "elastic", {}}, {2, "plastic_uncrushable", {}}, {3, "plastic_crushing", {}}};
+  for (const auto& p : probes) {
+    a.push_back(p.ref.alpha_deg);
+    const std::array<double, 3> v[4] = {p.de(), p.de_e(), p.de_pu(), p.de_pc()};
+    for (int k = 0; k < 4; ++k) c[k].de.push_back(v[k]);
+  }
+  return summary_rows(a, c);
 }
 
 }  // namespace cp

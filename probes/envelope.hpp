@@ -3,6 +3,7 @@
 // (eqs 10, 18); truncated-cosine fits of magnitude vs direction (Calvetti et al. 2003) and the plastic flow
 // direction of each mechanism with its scatter.
 #pragma once
+#include <array>
 #include <string>
 #include <vector>
 
@@ -38,6 +39,18 @@ struct FlowDirection {
   int used = 0;
 };
 FlowDirection flow_direction(const std::vector<double>& der, const std::vector<double>& dez, double threshold = 0.1);
+
+// The rows of envelope_summary.csv (and of the campaign summary): for each strain component, the truncated-cosine
+// fit of its Rendulic magnitude over the probe directions and its flow direction. `code` is the component's
+// value in the `component` column (attribute component_<code> = name).
+struct SummaryComponent {
+  int code = 0;
+  std::string name;
+  std::vector<std::array<double, 3>> de;  // one strain increment per direction of alpha_deg
+};
+// Columns component, fit_A, fit_A_err, fit_alpha0_deg, fit_alpha0_err_deg, fit_B, fit_B_err,
+// flow_direction_deg, flow_scatter_deg, flow_probes_used; one row per component, in the given order.
+ResultsTable summary_rows(const std::vector<double>& alpha_deg, const std::vector<SummaryComponent>& components);
 
 struct Envelope {
   std::vector<ParallelProbe> probes;

@@ -1,6 +1,7 @@
 // Campaigns (issue 5): a TOML file expands to stable task keys; strict parsing; a campaign stopped after K
 // tasks, or with result files deleted or truncated, resumes without recomputing finished tasks and ends
 // bit-identical to an uninterrupted run with another thread count; the tables carry the decomposition columns.
+#include <fmt/core.h>
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -8,6 +9,9 @@
 #include <sstream>
 
 #include "app/campaign_file.hpp"
+#include "probes/columns.hpp"
+#include "probes/rendulic.hpp"
+#include "solver/guards.hpp"
 #include "solver/io/checkpoint.hpp"
 #include "tests/test_util.hpp"
 
@@ -143,12 +147,28 @@ TEST(Campaign, ResumesBitIdenticallyWithoutRecomputing) {
   EXPECT_EQ(b.computed, 5u);
   EXPECT_EQ(b.remaining, 7u);
   EXPECT_THROW(gather_campaign(part), InputError);
-  // Damage two finished results: one deleted, one torn (a crash mid-write cannot do this, a disk can).
+  // One worker takes the tasks in the dispatcher's order: the 5 finished are the 5 longest by the prior
+  // estimate (the pure-crushing and load-unload tasks of both directions and a reference probe).
   const auto tasks = part.tasks();
-  fs::remove(part.result_path(tasks[0]));
-  const std::string torn = slurp(part.result_path(tasks[1]));
-  std::ofstream(part.result_path(tasks[1]), std::ios::binary) << torn.substr(0, torn.size() / 2);
-  EXPECT_FALSE(read_task_result(part.result_path(tasks[1]), tasks[1].key));
+  std::vector<size_t> finished, all;
+  for (size_t k = 0; k < tasks.size(); ++k) {
+    all.push_back(k);
+    if (read_task_result(part.result_path(tasks[k]), tasks[k].key)) finished.push_back(k);
+  }
+  std::vector<double> prior;
+  for (const CampaignTask& t : tasks) prior.push_back(prior_task_cost(t.model, true, 300));
+  std::vector<size_t> first5 = longest_first(prior, all);
+  first5.resize(5);
+  std::sort(first5.begin(), first5.end());
+  EXPECT_EQ(finished, first5);
+  // Their durations were logged, and order the rest of a resumed run.
+  EXPECT_EQ(read_task_durations(part.output + "/task_durations.csv").size(), 5u);
+  // Damage two finished results: one deleted, one torn (a crash mid-write cannot do this, a disk can).
+  ASSERT_EQ(finished.size(), 5u);
+  fs::remove(part.result_path(tasks[finished[0]]));
+  const std::string torn = slurp(part.result_path(tasks[finished[1]]));
+  std::ofstream(part.result_path(tasks[finished[1]]), std::ios::binary) << torn.substr(0, torn.size() / 2);
+  EXPECT_FALSE(read_task_result(part.result_path(tasks[finished[1]]), tasks[finished[1]].key));
   o.max_tasks = -1;
   const CampaignRunStats c = run_campaign(part, o);
   EXPECT_EQ(c.skipped, 3u);
@@ -194,4 +214,221 @@ TEST(Campaign, ShippedCampaignFilesParse) {
     ++n;
   }
   EXPECT_GE(n, 2u);
+}
+
+// Issue 11: the order tasks are handed out. A priori the models' costs (load-unload = two probes, pure crushing =
+// a reference probe and the crushing run, crushing costs more than none, elastic least) times the state's
+// grains; measured durations of finished tasks (a resumed campaign) take over; equal estimates keep the
+// canonical order, so every rank and run agree.
+TEST(CampaignSchedule, LongestFirstFromModelsStatesAndMeasuredDurations) {
+  using TM = TaskModel;
+  const TM order[] = {TM::PureCrushing, TM::LoadUnloadReference, TM::LoadUnloadNonCrushable, TM::Reference, TM::NonCrushable, TM::Elastic};
+  for (size_t i = 1; i < 6; ++i) EXPECT_GT(prior_task_cost(order[i - 1], true, 300), prior_task_cost(order[i], true, 300)) << i;
+  EXPECT_GT(prior_task_cost(TM::Elastic, true, 4389), prior_task_cost(TM::PureCrushing, true, 300));  // 15x the grains
+  EXPECT_EQ(prior_task_cost(TM::Reference, false, 300), prior_task_cost(TM::NonCrushable, false, 300));  // nothing breaks
+
+  // Two states (300 and 3000 grains) x 2 directions x 3 models, in the canonical order.
+  const Campaign c = parse_campaign(R"([campaign]
+name = "o"
+[[state]]
+name = "S"
+checkpoint = "s.h5"
+[[state]]
+name = "L"
+checkpoint = "l.h5"
+[probe]
+directions = 2
+models = ["elastic", "reference", "noncrushable"]
+[crushing]
+sigma_lim0 = 1e9
+)", "/x/o.toml");
+  const std::vector<CampaignTask> t = c.tasks();
+  ASSERT_EQ(t.size(), 12u);
+  std::vector<double> prior;
+  for (const CampaignTask& k : t) prior.push_back(prior_task_cost(k.model, true, k.state == 0 ? 300 : 3000));
+  std::vector<size_t> todo;
+  for (size_t k = 0; k < t.size(); ++k) todo.push_back(k);
+  auto keys = [&](const std::vector<size_t>& o) {
+    std::vector<std::string> v;
+    for (size_t k : o) v.push_back(t[k].key);
+    return v;
+  };
+  // Large state first; in each, reference > non-crushable > elastic; directions in canonical order.
+  EXPECT_EQ(keys(longest_first(prior, todo)),
+            (std::vector<std::string>{"L/base/a00/ref", "L/base/a01/ref", "L/base/a00/ep", "L/base/a01/ep", "L/base/a00/e", "L/base/a01/e",
+                                      "S/base/a00/ref", "S/base/a01/ref", "S/base/a00/ep", "S/base/a01/ep", "S/base/a00/e", "S/base/a01/e"}));
+  // A resumed run: the first direction was measured, and its elastic probes took longest (a state that
+  // equilibrates slowly without friction, say). The unmeasured second direction follows the measurement of its
+  // (state, model) group, in seconds; a measured task that must be redone (its file lost) keeps its own time.
+  const std::map<std::string, double> measured = {{"S/base/a00/e", 9.0}, {"S/base/a00/ref", 2.0}, {"S/base/a00/ep", 1.0},
+                                                  {"L/base/a00/e", 90.0}, {"L/base/a00/ref", 20.0}, {"L/base/a00/ep", 10.0}};
+  const std::vector<double> est = estimate_task_costs(t, prior, measured);
+  EXPECT_DOUBLE_EQ(est[0], 9.0);   // S/a00/e: measured
+  EXPECT_DOUBLE_EQ(est[3], 9.0);   // S/a01/e: its group's ratio x its prior (the same prior as a00)
+  EXPECT_DOUBLE_EQ(est[9], 90.0);  // L/a01/e
+  std::vector<size_t> rest;  // the second direction is what is left
+  for (size_t k = 0; k < t.size(); ++k)
+    if (t[k].direction == 1) rest.push_back(k);
+  EXPECT_EQ(keys(longest_first(est, rest)),
+            (std::vector<std::string>{"L/base/a01/e", "L/base/a01/ref", "L/base/a01/ep", "S/base/a01/e", "S/base/a01/ref", "S/base/a01/ep"}));
+  // A model never measured takes the all-task ratio; the log's torn last line and header are ignored.
+  const fs::path dir = fs::temp_directory_path() / ("crushprobe_durations_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  std::ofstream((dir / "d.csv").string()) << "key,seconds,rank\nS/base/a00/e,9.5,0\nS/base/a00/e,9,1\nS/base/a00/ref,2,0\nS/base/a0";
+  const auto d = read_task_durations((dir / "d.csv").string());
+  EXPECT_EQ(d, (std::map<std::string, double>{{"S/base/a00/e", 9.0}, {"S/base/a00/ref", 2.0}}));
+  const std::vector<double> e2 = estimate_task_costs(t, prior, d);
+  // ep never measured: all-task ratio (9 + 2) / (prior e + prior ref) x prior ep.
+  EXPECT_NEAR(e2[2], prior[2] * 11.0 / (prior[0] + prior[1]), 1e-12 * e2[2]);
+  fs::remove_all(dir);
+}
+
+// The dispatcher: dynamic hands the one longest-first queue to whichever rank asks; static gives rank r the
+// tasks k mod R in canonical order; a failure stops it; max_tasks caps the grants; the ETA appears once a task
+// has finished and scales the estimates by the measured durations.
+TEST(CampaignSchedule, DispatcherHandsOutDynamicallyOrStatically) {
+  std::vector<CampaignTask> tasks(6);
+  for (size_t k = 0; k < 6; ++k) tasks[k].key = "t" + std::to_string(k);
+  const std::vector<double> est = {1, 6, 2, 5, 3, 4};
+  const std::vector<size_t> order = longest_first(est, {0, 1, 2, 3, 4, 5});
+  ASSERT_EQ(order, (std::vector<size_t>{1, 3, 5, 4, 2, 0}));
+  auto ask = [](TaskDispatcher& d, int rank, long done = -1, double s = 0) {
+    TaskReport r;
+    r.rank = rank;
+    r.task = done;
+    r.seconds = s;
+    return d.next(r);
+  };
+  {
+    TaskDispatcher d(tasks, order, est, Schedule::Dynamic, 2, 2, 0, -1);
+    EXPECT_LT(d.eta_seconds(), 0);
+    std::vector<std::string> log;
+    d.on_done = [&](const CampaignTask& t, double s, int rank) { log.push_back(fmt::format("{} {} {}", t.key, s, rank)); };
+    // Rank 1 asks first and gets the longest; rank 0 the next; rank 1 again (it is quicker), ...
+    EXPECT_EQ(ask(d, 1), 1);
+    EXPECT_EQ(ask(d, 0), 3);
+    EXPECT_EQ(ask(d, 1, 1, 12.0), 5);  // t1 took 12 s for an estimate of 6: everything takes 2x
+    EXPECT_NEAR(d.eta_seconds(), 2 * (3 + 2 + 1 + 5 + 4) / 2.0, 0.1);  // queued + running (just started), 2 workers
+    EXPECT_EQ(ask(d, 1, 5, 8.0), 4);
+    EXPECT_EQ(ask(d, 0, 3, 10.0), 2);
+    EXPECT_EQ(ask(d, 0, 2, 4.0), 0);
+    EXPECT_EQ(ask(d, 1, 4, 6.0), -1);
+    EXPECT_EQ(ask(d, 0, 0, 2.0), -1);
+    EXPECT_EQ(d.finished(), 6u);
+    EXPECT_EQ(d.remaining(), 0u);
+    EXPECT_EQ(log.front(), "t1 12 1");
+    EXPECT_NE(d.progress_line().find("tasks 6/6 (0 done before)"), std::string::npos) << d.progress_line();
+    EXPECT_NE(d.progress_line().find("rank 0: 3, rank 1: 3"), std::string::npos) << d.progress_line();
+  }
+  {
+    TaskDispatcher d(tasks, order, est, Schedule::Static, 2, 2, 0, -1);
+    EXPECT_EQ(ask(d, 1), 1);
+    EXPECT_EQ(ask(d, 1, 1, 1), 3);
+    EXPECT_EQ(ask(d, 1, 3, 1), 5);
+    EXPECT_EQ(ask(d, 1, 5, 1), -1);  // rank 1 is done; rank 0 has all of its own left
+    EXPECT_EQ(ask(d, 0), 0);
+    EXPECT_EQ(ask(d, 0, 0, 1), 2);
+    EXPECT_EQ(ask(d, 0, 2, 1), 4);
+    EXPECT_EQ(ask(d, 0, 4, 1), -1);
+  }
+  {
+    TaskDispatcher d(tasks, order, est, Schedule::Dynamic, 2, 2, 3, 2);  // 3 done before, at most 2 grants
+    EXPECT_EQ(ask(d, 0), 1);
+    EXPECT_EQ(ask(d, 1), 3);
+    EXPECT_EQ(ask(d, 0, 1, 1), -1);
+    TaskReport r;
+    r.rank = 1;
+    r.task = 3;
+    r.outcome = TaskReport::Failed;
+    EXPECT_EQ(d.next(r), -1);
+    EXPECT_TRUE(d.stopped());
+    EXPECT_NE(d.progress_line().find("tasks 4/6 (3 done before), 0 running, 1 failed"), std::string::npos) << d.progress_line();
+  }
+  {
+    TaskDispatcher d(tasks, order, est, Schedule::Dynamic, 1, 1, 0, -1);
+    request_interrupt(15);  // a signal: nothing more is handed out
+    EXPECT_EQ(ask(d, 0), -1);
+    clear_interrupt();
+  }
+}
+
+// Issue 11: the campaign summary, one row per state x study x component, with the documented columns (each in
+// the column dictionary, so docs/outputs.md lists it: tests/test_columns.cpp) and the fits of summary_rows().
+// Synthetic task results with a known truncated cosine per component: the fit recovers it. The data are exact;
+// the tolerance, 1e-6 relative, is the fit's: GSL stops on a relative step of 1e-10, which left 1e-7 on the
+// truncated component (plastic crushing, zero in 10 of 16 directions) and 1e-12 on the others.
+TEST(CampaignSummary, FitsAndFlowDirectionsPerStateAndStudy) {
+  const fs::path dir = fs::temp_directory_path() / ("crushprobe_summary_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const Campaign c = parse_campaign(R"([campaign]
+name = "s"
+output = "out"
+[[state]]
+name = "A"
+checkpoint = "a.h5"
+[[state]]
+name = "B"
+checkpoint = "b.h5"
+[probe]
+directions = 16
+models = ["reference", "noncrushable", "elastic"]
+[crushing]
+sigma_lim0 = 1e9
+[study]
+damping = [0.6, 0.7]
+)", (dir / "s.toml").string());
+  // A component: magnitude max(0, A cos(alpha - a0) + B), all along the Rendulic direction `flow`.
+  struct Shape {
+    double A, a0, B, flow;
+  };
+  auto vec = [](const Shape& s, double alpha, double scale) {
+    const double m = scale * std::max(0.0, s.A * std::cos((alpha - s.a0) * kPi / 180) + s.B), f = s.flow * kPi / 180;
+    return Rendulic{m * std::cos(f), m * std::sin(f)}.xyz();
+  };
+  const Shape el{1e-4, 90, 3e-4, 60}, pu{2e-4, 100, 0.5e-4, 80}, pc{3e-4, 120, -1e-4, 110};
+  fs::create_directories(c.output + "/results");
+  for (const CampaignTask& t : c.tasks()) {
+    const double scale = 1 + t.state + 2.0 * t.study;  // every state and study its own amplitudes
+    const auto e = vec(el, t.alpha_deg, scale), u = vec(pu, t.alpha_deg, scale), p = vec(pc, t.alpha_deg, scale);
+    std::array<double, 3> de = e;
+    if (t.model != TaskModel::Elastic)
+      for (int a = 0; a < 3; ++a) de[a] += u[a];
+    if (t.model == TaskModel::Reference)
+      for (int a = 0; a < 3; ++a) de[a] += p[a];
+    TaskResult r;
+    r.key = t.key;
+    r.values = {{"alpha_deg", t.alpha_deg}, {"de_x", de[0]}, {"de_y", de[1]}, {"de_z", de[2]}};
+    write_task_result(c.result_path(t), r);
+  }
+  const ResultsTable s = campaign_summary(c);
+  const std::vector<std::string> columns = {"state", "study", "component", "fit_A", "fit_A_err", "fit_alpha0_deg", "fit_alpha0_err_deg",
+                                            "fit_B", "fit_B_err", "flow_direction_deg", "flow_scatter_deg", "flow_probes_used"};
+  EXPECT_EQ(s.names, columns);
+  for (const std::string& n : s.names) EXPECT_TRUE(find_column(n).has_value()) << n << " is not in the column dictionary";
+  auto col = [&](const std::string& n) { return s.cols[std::find(s.names.begin(), s.names.end(), n) - s.names.begin()]; };
+  // 2 states x 2 studies x (total, elastic, plastic uncrushable, plastic crushing, plastic).
+  ASSERT_EQ(col("state").size(), 20u);
+  EXPECT_EQ(s.attrs.at("state_1"), "B (b.h5)");
+  EXPECT_EQ(s.attrs.at("study_1"), "damping0.7");
+  EXPECT_EQ(s.attrs.at("component_4"), "plastic");
+  for (size_t i = 0; i < 20; ++i) {
+    const double st = col("state")[i], su = col("study")[i], scale = 1 + st + 2 * su;
+    EXPECT_EQ(st, (double)(i / 10));
+    EXPECT_EQ(su, (double)(i / 5 % 2));
+    EXPECT_EQ(col("component")[i], (double)(i % 5));
+    const int comp = (int)col("component")[i];
+    const Shape* sh = comp == 1 ? &el : comp == 2 ? &pu : comp == 3 ? &pc : nullptr;
+    if (!sh) continue;  // total and plastic are sums of differently directed shapes
+    EXPECT_NEAR(col("fit_A")[i], scale * sh->A, 1e-6 * scale * sh->A) << i;
+    EXPECT_NEAR(col("fit_alpha0_deg")[i], sh->a0, 1e-6) << i;
+    EXPECT_NEAR(col("fit_B")[i], scale * sh->B, 1e-6 * scale * sh->A) << i;
+    EXPECT_NEAR(col("flow_direction_deg")[i], sh->flow, 1e-9) << i;
+    EXPECT_NEAR(col("flow_scatter_deg")[i], 0.0, 1e-5) << i;
+  }
+  // Written with units: the CSV header and the JSON sidecar.
+  s.write(c.output + "/summary");
+  EXPECT_EQ(slurp(c.output + "/summary.csv").substr(0, 30), "state,study,component,fit_A,fi");
+  EXPECT_NE(slurp(c.output + "/summary.json").find("flow_direction_deg"), std::string::npos);
+  fs::remove_all(dir);
 }
