@@ -205,17 +205,22 @@ void prepare_states(const Campaign& c) {
 }
 
 // ------------------------------------------------------------------------------------ task assignment
-double prior_task_cost(TaskModel m, bool crushing, size_t grains) {
-  // Seconds per task relative to an elastic probe (tiny campaign, 300 grains, 1 MPa, task_durations.csv of a
-  // 1-thread run): the load-unload tasks are two probes, pure crushing a reference probe plus the crushing run.
+double prior_task_cost(TaskModel m, bool crushing, size_t grains, int fragments) {
+  // Seconds per task relative to an elastic probe, measured on the tiny campaign (probes/campaigns/tiny_point.toml:
+  // 300 grains at 1 MPa, a strength that breaks grains in every direction; task_durations.csv of a 1-thread
+  // run, split 14): non-crushable 1.25, load-unload non-crushable 1.65, reference 2.1, pure crushing 2.8,
+  // load-unload reference 3.9. Crushing tasks scale with the fragments of a split (more grains to integrate once
+  // a grain broke): 1 + fragments / 28, i.e. 1.5 at 14; the same campaign took 3.6x longer in its crushing
+  // tasks with split 57 than with 14 (the factor gives 2.0: the order, not the seconds, is what it is for).
+  const double f = 1.0 + std::max(fragments, 0) / 28.0;
   double w = 1.0;
   switch (m) {
     case TaskModel::Elastic: w = 1.0; break;
-    case TaskModel::NonCrushable: w = 1.1; break;
-    case TaskModel::Reference: w = crushing ? 1.3 : 1.1; break;
-    case TaskModel::LoadUnloadNonCrushable: w = 2.0; break;
-    case TaskModel::LoadUnloadReference: w = crushing ? 2.4 : 2.0; break;
-    case TaskModel::PureCrushing: w = 2.6; break;
+    case TaskModel::NonCrushable: w = 1.25; break;
+    case TaskModel::LoadUnloadNonCrushable: w = 1.65; break;
+    case TaskModel::Reference: w = crushing ? 1.4 * f : 1.25; break;
+    case TaskModel::PureCrushing: w = 1.9 * f; break;
+    case TaskModel::LoadUnloadReference: w = crushing ? 2.6 * f : 1.65; break;
   }
   return w * (double)std::max<size_t>(grains, 1);
 }
@@ -402,7 +407,11 @@ CampaignRun prepare_campaign_run(const Campaign& c, const CampaignRunOptions& o)
       grains[s] = run.states[s].p.size();
     }
   std::vector<double> prior(run.tasks.size());
-  for (size_t k = 0; k < run.tasks.size(); ++k) prior[k] = prior_task_cost(run.tasks[k].model, c.crushing.enabled, grains[run.tasks[k].state]);
+  for (size_t k = 0; k < run.tasks.size(); ++k) {
+    const CampaignTask& t = run.tasks[k];
+    const std::string& split = c.studies[t.study].split.empty() ? c.crushing.params.split : c.studies[t.study].split;
+    prior[k] = prior_task_cost(t.model, c.crushing.enabled, grains[t.state], std::atoi(split.c_str()));  // "delete": 0
+  }
   const std::map<std::string, double> measured = read_task_durations(c.output + "/task_durations.csv");
   run.estimate = estimate_task_costs(run.tasks, prior, measured);
   run.measured = run.estimate != prior;

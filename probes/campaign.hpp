@@ -102,11 +102,11 @@ std::optional<TaskResult> read_task_result(const std::string& path, const std::s
 void prepare_states(const Campaign& c);
 
 // ------------------------------------------------------------------------------------ task assignment
-// A priori relative cost of a task: the probes it runs, weighted by model (a crushing reference probe costs more
-// than a non-crushable one, which costs more than an elastic one; a load-unload task is two probes, a pure-
-// crushing task a reference probe plus the crushing run), times the grains of its state. Measured on the tiny
-// campaign (probes/campaigns/tiny_point.toml, task_durations.csv): see the weights in campaign.cpp.
-double prior_task_cost(TaskModel m, bool crushing, size_t grains);
+// A priori relative cost of a task: the probes it runs, weighted by model (measured: a crushing reference probe
+// costs more than a non-crushable one, which costs more than an elastic one; a load-unload task is two probes, a
+// pure-crushing task a reference probe plus the crushing run; crushing tasks cost more with more fragments per
+// split, `fragments` = 14, 57, 0 for delete), times the grains of its state. The weights: campaign.cpp.
+double prior_task_cost(TaskModel m, bool crushing, size_t grains, int fragments = 14);
 // Estimated cost of every task of `tasks`: with no measured durations, the prior cost; with measured durations
 // (seconds, by task key, of finished tasks), the prior cost times the ratio measured / prior of the finished
 // tasks of the most specific group that has one: same state, study and model; same state and model; same

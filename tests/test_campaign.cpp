@@ -148,7 +148,7 @@ TEST(Campaign, ResumesBitIdenticallyWithoutRecomputing) {
   EXPECT_EQ(b.remaining, 7u);
   EXPECT_THROW(gather_campaign(part), InputError);
   // One worker takes the tasks in the dispatcher's order: the 5 finished are the 5 longest by the prior
-  // estimate (the pure-crushing and load-unload tasks of both directions and a reference probe).
+  // estimate (load-unload reference, pure crushing of both directions, a reference probe).
   const auto tasks = part.tasks();
   std::vector<size_t> finished, all;
   for (size_t k = 0; k < tasks.size(); ++k) {
@@ -222,10 +222,15 @@ TEST(Campaign, ShippedCampaignFilesParse) {
 // canonical order, so every rank and run agree.
 TEST(CampaignSchedule, LongestFirstFromModelsStatesAndMeasuredDurations) {
   using TM = TaskModel;
-  const TM order[] = {TM::PureCrushing, TM::LoadUnloadReference, TM::LoadUnloadNonCrushable, TM::Reference, TM::NonCrushable, TM::Elastic};
+  // The measured order of the tiny campaign (split 14).
+  const TM order[] = {TM::LoadUnloadReference, TM::PureCrushing, TM::Reference, TM::LoadUnloadNonCrushable, TM::NonCrushable, TM::Elastic};
   for (size_t i = 1; i < 6; ++i) EXPECT_GT(prior_task_cost(order[i - 1], true, 300), prior_task_cost(order[i], true, 300)) << i;
-  EXPECT_GT(prior_task_cost(TM::Elastic, true, 4389), prior_task_cost(TM::PureCrushing, true, 300));  // 15x the grains
+  EXPECT_GT(prior_task_cost(TM::Elastic, true, 4389), prior_task_cost(TM::LoadUnloadReference, true, 300));  // 15x the grains
   EXPECT_EQ(prior_task_cost(TM::Reference, false, 300), prior_task_cost(TM::NonCrushable, false, 300));  // nothing breaks
+  // More fragments per split, more grains once one broke: crushing tasks only.
+  EXPECT_GT(prior_task_cost(TM::Reference, true, 300, 57), prior_task_cost(TM::Reference, true, 300, 14));
+  EXPECT_GT(prior_task_cost(TM::Reference, true, 300, 14), prior_task_cost(TM::Reference, true, 300, 0));
+  EXPECT_EQ(prior_task_cost(TM::NonCrushable, true, 300, 57), prior_task_cost(TM::NonCrushable, true, 300, 0));
 
   // Two states (300 and 3000 grains) x 2 directions x 3 models, in the canonical order.
   const Campaign c = parse_campaign(R"([campaign]
