@@ -469,6 +469,7 @@ CampaignRunStats execute_campaign_run(const Campaign& c, CampaignRun& run, const
   size_t computed = 0;
   double busy = 0, finish = 0;
   std::exception_ptr first_error;
+  bool signalled = false;  // a worker stopped asking for a signal
   auto ask = [&](int w, const TaskReport& r) -> long {
     if (dispatcher_here) return disp->next(r);
     std::unique_lock<std::mutex> lock(m);
@@ -483,7 +484,11 @@ CampaignRunStats execute_campaign_run(const Campaign& c, CampaignRun& run, const
     TaskReport r;
     r.rank = o.rank;
     for (;;) {
-      if (interrupt_requested()) r.stop = true;  // a signal between tasks: stop handing out
+      if (interrupt_requested()) {  // a signal between tasks: stop handing out
+        r.stop = true;
+        std::lock_guard<std::mutex> lock(m);
+        signalled = true;
+      }
       const long k = ask(w, r);
       if (k < 0) break;
       const CampaignTask& t = run.tasks[(size_t)k];
@@ -582,9 +587,10 @@ CampaignRunStats execute_campaign_run(const Campaign& c, CampaignRun& run, const
     if (o.progress) fmt::print(stderr, "{}\n", disp->progress_line());
   }
   if (first_error) std::rethrow_exception(first_error);
-  if (disp && st.remaining > 0)
-    if (const int sig = interrupt_requested())
-      throw Interrupted(fmt::format("interrupted by signal {} ({} task(s) left)", sig, st.remaining), sig);
+  if (const int sig = interrupt_requested())
+    if (signalled || (disp && st.remaining > 0))
+      throw Interrupted(disp ? fmt::format("interrupted by signal {} ({} task(s) left)", sig, st.remaining)
+                             : fmt::format("interrupted by signal {}", sig), sig);
   return st;
 }
 
