@@ -31,6 +31,10 @@ Section<JobConfig> job_section() {
       {"checkpoint", "", any(), "start from this checkpoint instead of generating and confining a specimen (\"\": generate)",
        field(&JobConfig::checkpoint)},
       {"progress_interval", "steps", ge(1), "steps between history rows", field(&JobConfig::progress_interval)},
+      {"checkpoint_interval", "steps", capped(ge(0), 1e12),
+       "steps between checkpoints of the running state along the path (checkpoint.h5, written atomically; a job.checkpoint "
+       "for a new job; run --resume restarts from the last finished phase or probe; 0: none)",
+       field(&JobConfig::checkpoint_interval)},
   };
   s.check = [](JobConfig& c, Document& d, const std::string&) {
     if (c.output.empty()) d.fail("job.output", "must not be empty");

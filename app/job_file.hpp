@@ -37,6 +37,7 @@ struct JobConfig {
   int threads = 2;
   std::string checkpoint;         // start from this checkpoint instead of generating a specimen ("" = generate)
   uint64_t progress_interval = 2000;  // steps between history rows (progress lines: at most one a second)
+  uint64_t checkpoint_interval = 0;   // steps between checkpoint.h5 of the running path (0: none)
   SpecimenSpec specimen;
   Material material;
   WallMaterial walls;

@@ -18,6 +18,7 @@
 #include "solver/io/lammps_io.hpp"
 #include "probes/envelope.hpp"
 #include "probes/paths.hpp"
+#include "probes/probe_store.hpp"
 #include "solver/crushing/crushing.hpp"
 #include <cstdlib>
 
@@ -183,15 +184,19 @@ namespace {
 // "prepared" (resume/prepared.h5 and history.csv: the confined or handed-over specimen) or "initial"
 // (initial.h5 and every output written before the probes). A resumed run continues from there; the runs are
 // deterministic, so it writes the same bytes an uninterrupted run would.
-std::string read_phase(const std::string& dir) {
+// "point_<name>" (an oedometric path after that point: point_<name>.h5, resume/oedometer.txt, resume/events.txt).
+// The phase file also holds the history's row count at that phase: history.csv may already hold later rows.
+std::string read_phase(const std::string& dir, size_t* rows = nullptr) {
   std::ifstream in(dir + "/resume/phase");
   std::string p;
-  in >> p;
+  size_t n = SIZE_MAX;
+  in >> p >> n;
+  if (rows) *rows = n;
   return p;
 }
-void write_phase(const std::string& dir, const std::string& phase) {
+void write_phase(const std::string& dir, const std::string& phase, size_t rows) {
   std::filesystem::create_directories(dir + "/resume");
-  io::write_text_atomic(dir + "/resume/phase", phase + "\n", "resume phase");
+  io::write_text_atomic(dir + "/resume/phase", fmt::format("{} {}\n", phase, rows), "resume phase");
 }
 std::string handover_of(const std::string& checkpoint) {
   const auto prov = read_checkpoint_provenance(checkpoint);
@@ -236,7 +241,10 @@ int run_job(const JobConfig& c, bool resume) {
   OutputFolder& out = folder;
   try {
     const int rc = c.kind == "triaxial" ? run_triaxial_job(c) : run_job_phases(c, sim, hist, handover, phase, t0);
-    if (rc == 0) std::filesystem::remove_all(c.output + "/resume");
+    if (rc == 0) {
+      std::filesystem::remove_all(c.output + "/resume");
+      std::filesystem::remove(c.output + "/interrupted.h5");  // a state of an earlier interruption, now passed
+    }
     out.finish(rc == 0 ? "complete" : "failed", rc == 0 ? "" : "the run stopped early (see log.crushprobe)");
     return rc;
   } catch (RunFault& f) {
@@ -271,23 +279,30 @@ int run_job_phases(const JobConfig& c, Simulation& sim, HistoryWriter& hist, std
   namespace fs = std::filesystem;
   EnvelopeSpec es = c.envelope;
   const bool from_initial = phase == "initial" && c.kind == "envelope";
+  const bool from_point = phase.rfind("point_", 0) == 0;
+  size_t phase_rows = SIZE_MAX;
+  read_phase(c.output, &phase_rows);
+  const std::string point_file = from_point ? c.output + "/" + phase + ".h5" : "";
+  auto resume_from = [&](const std::string& file) {
+    read_checkpoint(sim, file);
+    sim.init();
+    handover = handover_of(file);
+    hist.load_csv();
+    hist.keep_first(phase_rows);
+  };
   if (from_initial) {
-    read_checkpoint(sim, c.output + "/initial.h5");
-    sim.init();
-    handover = handover_of(c.output + "/initial.h5");
-    hist.load_csv();
+    resume_from(c.output + "/initial.h5");
+  } else if (from_point) {
+    resume_from(point_file);
   } else if (phase == "prepared") {
-    read_checkpoint(sim, c.output + "/resume/prepared.h5");
-    sim.init();
-    handover = handover_of(c.output + "/resume/prepared.h5");
-    hist.load_csv();
+    resume_from(c.output + "/resume/prepared.h5");
   } else {
     if (c.checkpoint.empty()) sim = prepare_specimen(c, &hist, &handover);
     if (c.kind != "prepare") {
       hist.write();
       fs::create_directories(c.output + "/resume");
       write_checkpoint(sim, c.output + "/resume/prepared.h5", provenance(c, handover));
-      write_phase(c.output, "prepared");
+      write_phase(c.output, "prepared", hist.rows().size());
     }
   }
   // Keep a copy of the last state that passed the guards (written as last_good.h5 on a fault).
@@ -295,7 +310,7 @@ int run_job_phases(const JobConfig& c, Simulation& sim, HistoryWriter& hist, std
   std::unique_ptr<CrushModel> crush;
   if (c.crushing.enabled) {
     crush = std::make_unique<CrushModel>(c.crushing.params);
-    const std::string from = from_initial ? c.output + "/initial.h5" : c.checkpoint;
+    const std::string from = from_initial ? c.output + "/initial.h5" : from_point ? point_file : c.checkpoint;
     if (!from.empty()) {
       try {
         crush->restore(read_checkpoint_extra(from, "crushing"));
@@ -303,6 +318,7 @@ int run_job_phases(const JobConfig& c, Simulation& sim, HistoryWriter& hist, std
         // a checkpoint of an uncrushed specimen: counters start at zero
       }
     }
+    if (from_point) crush->set_events(load_crush_events(c.output + "/resume/events.txt"));
     sim.hook = crush.get();
   }
   auto summary = [&](const Simulation& s_) {
@@ -340,11 +356,57 @@ int run_job_phases(const JobConfig& c, Simulation& sim, HistoryWriter& hist, std
       frames->snapshot(sim);
     }
     ResultsTable path;
-    const auto pts = run_oedometer(sim, crush.get(), o, c.crushing.grading, c.output, provenance(c, handover), &path,
-                                   [&](const Simulation& s, const State& m) {
-      pg.report(s, m, 0);
-      hist.add("oedometer", m);
-    });
+    std::vector<OedometerPoint> pts;
+    uint64_t last_checkpoint = sim.step_count;
+    // Resume after a finished point: the path's record, and the rows printed for the points already passed.
+    OedometerResume rs;
+    if (from_point) {
+      rs.load(c.output + "/resume/oedometer.txt");
+      for (OedometerPoint& p : rs.done) {
+        p.checkpoint = c.output + "/point_" + p.name + ".h5";
+        Simulation at;
+        read_checkpoint(at, p.checkpoint);
+        at.init();
+        at.compute_forces();
+        std::unique_ptr<CrushModel> cm;
+        if (crush) {
+          cm = std::make_unique<CrushModel>(c.crushing.params);
+          cm->restore(read_checkpoint_extra(p.checkpoint, "crushing"));
+          p.proximity = c.output + "/proximity_" + p.name;
+        }
+        p.row = table2_row(at, cm.get(), p.name, c.crushing.grading);
+      }
+      fmt::print(stderr, "[resume] the path goes on after point {} ({} history rows kept)\n", rs.done.back().name, hist.rows().size());
+    }
+    rs.on_point = [&](const OedometerResume& r) {  // a resume phase after every point
+      if (crush) save_crush_events(c.output + "/resume/events.txt", crush->events());
+      r.save(c.output + "/resume/oedometer.txt");
+      hist.write();
+      write_phase(c.output, "point_" + r.done.back().name, hist.rows().size());
+    };
+    try {
+      pts = run_oedometer(sim, crush.get(), o, c.crushing.grading, c.output, provenance(c, handover), &path,
+                          [&](const Simulation& s, const State& m) {
+                            pg.report(s, m, 0);
+                            hist.add("oedometer", m);
+                            // at the first check past each multiple of the interval: the same steps in a resumed run
+                            if (c.checkpoint_interval > 0 && s.step_count / c.checkpoint_interval > last_checkpoint / c.checkpoint_interval) {
+                              std::vector<std::pair<std::string, std::vector<double>>> extra;
+                              if (crush) extra.push_back({"crushing", crush->save()});
+                              write_checkpoint(s, c.output + "/checkpoint.h5", provenance(c, handover), extra);
+                              last_checkpoint = s.step_count;
+                            }
+                          },
+                          c.kind == "oedometer" || c.kind == "envelope" ? &rs : nullptr);
+    } catch (const Interrupted& e) {  // the state at the signal, for inspection or as a job.checkpoint (issue 15)
+      std::vector<std::pair<std::string, std::vector<double>>> extra;
+      if (crush) extra.push_back({"crushing", crush->save()});
+      auto prov = provenance(c, handover);
+      prov["interrupted"] = e.what();
+      write_checkpoint(sim, c.output + "/interrupted.h5", prov, extra);
+      fmt::print(stderr, "[interrupt] the state at step {} is in {}/interrupted.h5\n", sim.step_count, c.output);
+      throw;
+    }
     path.write(c.output + "/oedometer_path");
     hist.write();
     if (crush) write_crush_events(*crush, c.output + "/crushing_events");
@@ -379,11 +441,18 @@ int run_job_phases(const JobConfig& c, Simulation& sim, HistoryWriter& hist, std
     std::vector<std::pair<std::string, std::vector<double>>> extra;
     if (crush) extra.push_back({"crushing", crush->save()});
     write_checkpoint(sim, c.output + "/initial.h5", provenance(c, handover), extra);
-    write_phase(c.output, "initial");
+    write_phase(c.output, "initial", hist.rows().size());
   }
   sim.prm.threads = 1;
   const double tp = now_s();
   es.probe.heartbeat_s = c.out.heartbeat_s;
+  es.store = c.output + "/resume/probes";  // finished probes, read back by run --resume
+  fs::create_directories(es.store);
+  if (from_initial) {
+    size_t kept = 0;
+    for (const auto& e : fs::directory_iterator(es.store)) kept += e.path().extension() == ".txt";
+    if (kept) fmt::print(stderr, "[resume] {} finished probes kept in resume/probes are read back, not run again\n", kept);
+  }
   if (c.out.probe_frames && c.out.frames().any()) {
     fs::create_directories(c.output + "/frames");
     es.probe.frames = c.out.frames();

@@ -1,4 +1,7 @@
 #include "probes/envelope.hpp"
+#include "probes/probe_store.hpp"
+
+#include <fmt/core.h>
 
 #include "probes/decomposition.hpp"
 
@@ -142,8 +145,12 @@ Envelope run_envelope(const Simulation& start, const EnvelopeSpec& spec, const C
 #pragma omp critical(envelope_error)
     failed = first_error != nullptr;
     if (failed) continue;
+    const std::string kept = spec.store.empty() ? "" : fmt::format("{}/d{:03d}_m{}.txt", spec.store, d, m);
     try {
-      r = run_probe(start, ps, modes[m], crush);
+      if (kept.empty() || !load_probe(kept, r)) {
+        r = run_probe(start, ps, modes[m], crush);
+        if (!kept.empty()) save_probe(kept, r);
+      }
     } catch (...) {
 #pragma omp critical(envelope_error)
       if (!first_error) first_error = std::current_exception();

@@ -21,6 +21,9 @@ struct EnvelopeSpec {
   ProbeSpec probe;
   bool run_reference = true, run_noncrushable = true, run_elastic = true;
   int threads = 1;  // probes run concurrently, each single-threaded: results do not depend on it
+  // A folder (issue 15, `run --resume`): each finished probe is kept there (probes/probe_store.hpp), and a probe
+  // found there is read back instead of run again. Empty: none.
+  std::string store;
 };
 
 // Truncated cosine y(a) = max(0, A cos(a - a0) + B), fitted by GSL nonlinear least squares.

@@ -1,6 +1,8 @@
 #include "probes/paths.hpp"
 
 #include <fmt/core.h>
+#include <cstdlib>
+#include <fstream>
 
 #include <algorithm>
 #include <chrono>
@@ -8,6 +10,7 @@
 
 #include "solver/crushing/proximity.hpp"
 #include "solver/io/checkpoint.hpp"
+#include "solver/io/io_util.hpp"
 
 namespace cp {
 
@@ -110,9 +113,12 @@ std::vector<std::string> OedometerSpec::point_names(size_t n) {
 
 std::vector<OedometerPoint> run_oedometer(Simulation& sim, CrushModel* crush, const OedometerSpec& o, const GradingParams& gp,
                                           const std::string& out, const std::map<std::string, std::string>& provenance,
-                                          ResultsTable* path, const std::function<void(const Simulation&, const State&)>& progress) {
-  std::vector<OedometerPoint> pts;
-  std::vector<double> col[9];
+                                          ResultsTable* path, const std::function<void(const Simulation&, const State&)>& progress,
+                                          OedometerResume* resume) {
+  OedometerResume local;
+  OedometerResume& rs = resume ? *resume : local;
+  std::vector<OedometerPoint> pts = rs.done;
+  auto& col = rs.cols;
   auto record = [&](const Simulation& s, const State& m) {
     if (progress) progress(s, m);
     const double lost = crush ? crush->mass_lost() : 0.0;
@@ -121,10 +127,13 @@ std::vector<OedometerPoint> run_oedometer(Simulation& sim, CrushModel* crush, co
     col[5].push_back(grading_index(s, lost, gp)), col[6].push_back((double)m.particles), col[7].push_back(m.strain[2]);
     col[8].push_back(porosity_mass_conserving(s, m.porosity, lost));
   };
-  sim.reset_reference_lengths();
-  write_gsd(sim, crush ? crush->mass_lost() : 0.0, gp, out + "/gsd_start");
-  const uint64_t max_n = (uint64_t)(o.avalanche_factor * (double)sim.p.size());
-  for (size_t k = 0; k < o.points.size(); ++k) {
+  if (rs.next_point == 0) {  // the path's start (a resumed path keeps its strain reference, from the checkpoint)
+    sim.reset_reference_lengths();
+    write_gsd(sim, crush ? crush->mass_lost() : 0.0, gp, out + "/gsd_start");
+    rs.start_particles = sim.p.size();
+  }
+  const uint64_t max_n = (uint64_t)(o.avalanche_factor * (double)rs.start_particles);
+  for (size_t k = rs.next_point; k < o.points.size(); ++k) {
     const auto t0 = std::chrono::steady_clock::now();
     const double target = o.points[k];
     // Leg: strain-controlled z at the path rate until sz reaches the target (tested every step: exact stop),
@@ -140,6 +149,7 @@ std::vector<OedometerPoint> run_oedometer(Simulation& sim, CrushModel* crush, co
     leg.max_steps = o.max_steps;
     leg.check_interval = std::max<uint64_t>(1, o.check_interval / 4);
     leg.max_particles = max_n;
+    leg.must_reach = true;
     StageResult r1 = sim.run_stage(leg, record);
     // Hold: servo on z at the stress reached (never unloading below it on a loading leg, nor reloading above it
     // on an unloading one) until equilibrium and quiescence (no crushing event for quiet_steps steps).
@@ -158,6 +168,7 @@ std::vector<OedometerPoint> run_oedometer(Simulation& sim, CrushModel* crush, co
     hold.max_rate = std::max(sim.prm.servo_max_rate, 2 * o.rate);
     hold.stress_tol = o.hold_stress_tol;
     hold.max_particles = max_n;
+    hold.must_reach = true;
     StageResult r2 = r1.avalanche ? StageResult{} : sim.run_stage(hold, record);
     OedometerPoint p;
     p.name = o.names[k];
@@ -185,6 +196,9 @@ std::vector<OedometerPoint> run_oedometer(Simulation& sim, CrushModel* crush, co
                target * 1e-6, r1.reason, r2.reason, r2.steps, 100 * p.overshoot, p.wall_clock_s);
     if (crush) fmt::print(stderr, "[oedometer] point {} proximity to crushing: {}\n", p.name, format_proximity(p.proximity_counts, sim.p.size()));
     pts.push_back(p);
+    rs.next_point = k + 1;
+    rs.done = pts;
+    if (rs.on_point && p.failed.empty()) rs.on_point(rs);
     if (!p.failed.empty()) {
       fmt::print(stderr, "[oedometer] path stopped before point {}: {}\n", p.name, p.failed);
       break;
@@ -196,6 +210,66 @@ std::vector<OedometerPoint> run_oedometer(Simulation& sim, CrushModel* crush, co
     path->attrs["density_scale"] = fmt::format("{}", sim.prm.density_scale);
   }
   return pts;
+}
+
+void OedometerResume::save(const std::string& file) const {
+  auto num = [](double v) { return fmt::format("{:.17g}", v); };
+  std::string t = fmt::format("crushprobe-oedometer-resume 1\nnext_point {}\nstart_particles {}\n", next_point, start_particles);
+  for (const auto& c : cols) {
+    t += fmt::format("col {}", c.size());
+    for (double v : c) t += " " + num(v);
+    t += "\n";
+  }
+  t += fmt::format("points {}\n", done.size());
+  for (const OedometerPoint& p : done) {  // the name, the numbers printed in the path's summary, the proximity counts
+    t += fmt::format("{} {} {} {} {} {} {} {} {}", p.name, num(p.target), num(p.overshoot), p.hold_steps, (int)p.hold_converged,
+                     num(p.hold_low), num(p.hold_high), num(p.wall_clock_s), p.proximity_counts.size());
+    for (uint64_t n : p.proximity_counts) t += fmt::format(" {}", n);
+    t += "\n";
+  }
+  t += "end\n";
+  io::write_text_atomic(file, t, "path resume record");
+}
+
+void OedometerResume::load(const std::string& file) {
+  std::ifstream in(file);
+  auto bad = [&](const std::string& what) { return InputError(file + ": cannot resume the path: " + what); };
+  if (!in) throw bad("cannot open");
+  std::string word, magic;
+  int version = 0;
+  if (!(in >> magic >> version) || magic != "crushprobe-oedometer-resume" || version != 1) throw bad("not a path resume record");
+  if (!(in >> word >> next_point) || word != "next_point") throw bad("next_point");
+  if (!(in >> word >> start_particles) || word != "start_particles") throw bad("start_particles");
+  auto real = [&](double& v) {
+    std::string w;
+    if (!(in >> w)) throw bad("truncated");
+    char* end = nullptr;
+    v = std::strtod(w.c_str(), &end);
+    if (end == w.c_str() || *end) throw bad("'" + w + "' is not a number");
+  };
+  for (auto& c : cols) {
+    size_t n = 0;
+    if (!(in >> word >> n) || word != "col") throw bad("columns");
+    c.resize(n);
+    for (double& v : c) real(v);
+  }
+  size_t np = 0;
+  if (!(in >> word >> np) || word != "points") throw bad("points");
+  done.assign(np, OedometerPoint{});
+  for (OedometerPoint& p : done) {
+    int conv = 0;
+    size_t nc = 0;
+    if (!(in >> p.name)) throw bad("truncated");
+    real(p.target), real(p.overshoot);
+    if (!(in >> p.hold_steps >> conv)) throw bad("truncated");
+    real(p.hold_low), real(p.hold_high), real(p.wall_clock_s);
+    if (!(in >> nc)) throw bad("truncated");
+    p.hold_converged = conv != 0;
+    p.proximity_counts.resize(nc);
+    for (uint64_t& n : p.proximity_counts)
+      if (!(in >> n)) throw bad("truncated");
+  }
+  if (!(in >> word) || word != "end") throw bad("no end line (torn)");
 }
 
 void RadialPathSpec::validate() const {

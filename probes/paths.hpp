@@ -73,12 +73,27 @@ struct OedometerSpec {
   static std::vector<std::string> point_names(size_t n);  // "A", "B", ...
 };
 
+// A path resumed after its last finished point (issue 15, `run --resume`): besides the point's checkpoint, what
+// run_oedometer needs to go on as if it had never stopped. It calls on_point after each point is written, with
+// this record brought up to date; save()/load() keep it as text (%.17g: every double round-trips).
+struct OedometerResume {
+  size_t next_point = 0;              // the first point still to run (0: the whole path)
+  uint64_t start_particles = 0;       // grains at the path's start (the avalanche limit is a multiple of it)
+  std::vector<double> cols[9];        // the path table's columns so far
+  std::vector<OedometerPoint> done;   // the finished points (rows as printed; checkpoints already written)
+  std::function<void(const OedometerResume&)> on_point;
+  void save(const std::string& file) const;
+  void load(const std::string& file);  // throws InputError naming the file
+};
+
 // Runs the path; writes <out>/point_<name>.h5 checkpoints (with the crushing state as the extra array
 // "crushing", and `provenance` plus the point's name) and returns one row per point. `path` collects
-// (sz, sx, sy, porosity, events, I_G, N) rows.
+// (sz, sx, sy, porosity, events, I_G, N) rows. With `resume`, the path starts at resume->next_point from the state
+// in `sim` (that point's predecessor, read back) and resume->cols.
 std::vector<OedometerPoint> run_oedometer(Simulation& sim, CrushModel* crush, const OedometerSpec& o, const GradingParams& gp,
                                           const std::string& out, const std::map<std::string, std::string>& provenance,
-                                          ResultsTable* path, const std::function<void(const Simulation&, const State&)>& progress = {});
+                                          ResultsTable* path, const std::function<void(const Simulation&, const State&)>& progress = {},
+                                          OedometerResume* resume = nullptr);
 
 // Radial path in the triaxial plane (paper §5, Fig. 16a): sigma_z = p (1 + 2 eta/3), sigma_x = sigma_y =
 // p (1 - eta/3), raised in servo-controlled increments of dp = dp_fraction p, each ramped and then held to

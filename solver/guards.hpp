@@ -26,6 +26,9 @@ struct GuardLimits {
   double max_overlap = 1.0;
   // Wall stress above which the specimen has collapsed [Pa]: 100 GPa, the order of the grains' own modulus.
   double max_stress = 1e11;
+  // A must_reach stage that ends at max_steps with a stress axis off its target by more than this fraction
+  // (stage tolerances are 0.05-2 %: 5 % is a servo that has lost its target, not a slow one).
+  double servo_tol = 0.05;
   // A copy of the state is kept at a passed check at most every snapshot_steps steps, as the last good state
   // (0: never; the solver alone does not need it, a job that writes it on a fault does).
   uint64_t snapshot_steps = 0;

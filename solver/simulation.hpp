@@ -107,6 +107,10 @@ struct Stage {
   uint64_t quiet_steps = 0;
   // > 0: stop (not converged, reason "avalanche: ...") when the particle count exceeds this (a crushing runaway).
   uint64_t max_particles = 0;
+  // The stage must reach its targets (issue 15): if it ends at max_steps with a stress axis off its target by more
+  // than guard.servo_tol, or short of its stop stress, run_stage throws RunFault (quantity "servo") instead of
+  // handing an unfinished state on. Off for stages whose callers judge the outcome (probes, benches).
+  bool must_reach = false;
 };
 
 struct StageResult {

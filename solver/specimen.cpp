@@ -156,6 +156,7 @@ StageResult compact(Simulation& sim, const ConfinementSpec& c, uint64_t check_in
   comp.ufr_tol = c.compaction_ufr;
   comp.stress_tol = c.compaction_stress_tol;
   comp.check_interval = check_interval;
+  comp.must_reach = true;
   return sim.run_stage(comp, named(on_check, comp.name));
 }
 
@@ -169,6 +170,7 @@ StageResult confinement_hold(Simulation& sim, const ConfinementSpec& c, uint64_t
   hold.ufr_tol = c.hold_ufr;
   hold.stress_tol = c.stress_tol;
   hold.check_interval = check_interval;
+  hold.must_reach = true;
   return sim.run_stage(hold, named(on_check, hold.name));
 }
 

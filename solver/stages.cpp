@@ -110,7 +110,32 @@ StageResult Simulation::run_stage(const Stage& st, const std::function<void(cons
       break;
     }
   }
-  if (!r.converged && r.reason.empty()) r.reason = "max_steps reached";
+  if (!r.converged && r.reason.empty()) {
+    r.reason = "max_steps reached";
+    if (st.must_reach && guard.enabled) {  // a servo or leg that cannot reach its target stops the run (issue 15)
+      std::string why;
+      if (st.stop_stress > 0)
+        why = fmt::format("stage {} did not reach s{} = {:.4g} Pa in its {} steps (s{} = {:.4g} Pa)", st.name, "xyz"[st.stop_axis],
+                          st.stop_stress, st.max_steps, "xyz"[st.stop_axis], wall_stress(st.stop_axis));
+      for (int a = 0; a < 3 && why.empty(); ++a) {
+        if (st.axis[a].mode != AxisControl::Mode::Stress) continue;
+        const double t = st.axis[a].target, sa = wall_stress(a);
+        const double scale = std::max(std::abs(t), 1e-3 * std::abs(sa));
+        const double err = std::abs(sa - t) / std::max(scale, 1e-300);
+        if (err > guard.servo_tol)
+          why = fmt::format("the servo of s{} cannot hold {:.4g} Pa: {:.4g} Pa after the {} steps of stage {} (error {:.1f} %, limit {:.0f} %)",
+                            "xyz"[a], t, sa, st.max_steps, st.name, 100 * err, 100 * guard.servo_tol);
+      }
+      if (!why.empty()) {
+        RunFault f(fmt::format("servo failure at step {} (t = {:.6e} s): {}", step_count, time, why), step_count, UINT64_MAX, "servo");
+        f.last_good = good;
+        f.last_good_hook = good_hook;
+        for (int a = 0; a < 3; ++a) control[a] = AxisControl{};
+        wall_vel.fill(0);
+        throw f;
+      }
+    }
+  }
   friction_override = -1;
   max_rate_override = -1;
   for (int a = 0; a < 3; ++a) control[a] = AxisControl{};  // walls stop between stages

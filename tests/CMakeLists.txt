@@ -80,6 +80,8 @@ add_test(NAME cli_outputs COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_outputs.s
 set_tests_properties(cli_outputs PROPERTIES LABELS integration TIMEOUT 600)
 add_test(NAME cli_resume COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_resume.sh $<TARGET_FILE:crushprobe>)
 set_tests_properties(cli_resume PROPERTIES LABELS integration TIMEOUT 900)
+add_test(NAME cli_resume_path COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_resume_path.sh $<TARGET_FILE:crushprobe>)
+set_tests_properties(cli_resume_path PROPERTIES LABELS integration TIMEOUT 900)
 add_test(NAME cli_faults COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_faults.sh $<TARGET_FILE:crushprobe>)
 set_tests_properties(cli_faults PROPERTIES LABELS integration TIMEOUT 300)
 add_test(NAME cli_calibrate COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_calibrate.sh $<TARGET_FILE:crushprobe>)

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Interruption and resume of a run job (issue 15): a tiny crushing envelope (tests/golden/probe.toml with 2
-# directions) is killed at 5 moments of its phases (SIGTERM and SIGKILL alternately),
+# directions) is killed at 6 moments of its phases (SIGTERM and SIGKILL alternately),
 # resumed with `run --resume` after each, and must end with the same bytes as an uninterrupted run in every
 # result file, CSV and HDF5 (run.json, the log and the PNGs excepted: dates, timings, matplotlib). Also: SIGTERM
 # exits 143 with one line naming the resume command and marks run.json incomplete; a second writer into a
@@ -34,9 +34,9 @@ kill -TERM $pid; wait $pid || true
 
 # Five interruptions, each at a moment the run's own progress lines announce (packing, the oedometric leg, the
 # probes of a resumed run, ...), so that every one hits a running process; then the last resume runs to the end.
-markers=("[compaction] step" "[oedometer] step" "[envelope] probes 1/" "[resume]" "[envelope] probes 2/")
+markers=("[compaction] step" "[oedometer] step" "[oedometer] step" "[envelope] probes 1/" "[resume]" "[envelope] probes 2/")
 cmd=(run "$T/job.toml" -o "$T/k")
-for i in 1 2 3 4 5; do
+for i in 1 2 3 4 5 6; do
   "$EXE" "${cmd[@]}" > "$T/k$i.out" 2> "$T/k$i.err" &
   pid=$!
   m="${markers[$((i - 1))]}"
@@ -51,6 +51,10 @@ for i in 1 2 3 4 5; do
     [ $rc -eq 143 ] || fail "SIGTERM: exit $rc, expected 143: $(tail -2 "$T/k$i.err")"
     tail -1 "$T/k$i.err" | grep -q "resume with: crushprobe run --resume $T/k" || fail "SIGTERM message: $(tail -1 "$T/k$i.err")"
     grep -q '"status": "incomplete"' "$T/k/run.json" || fail "SIGTERM: run.json not incomplete"
+    if [ "$m" = "[oedometer] step" ]; then  # the state at the signal is written, and reads back
+      [ -e "$T/k/interrupted.h5" ] || fail "SIGTERM during the leg: no interrupted.h5"
+      "$EXE" table2 "$T/k/interrupted.h5" > /dev/null || fail "interrupted.h5 does not read back"
+    fi
   else
     [ $rc -eq 137 ] || fail "SIGKILL: exit $rc"
     [ -e "$T/k/.crushprobe.lock" ] || fail "SIGKILL: the lock should be left behind"
@@ -71,4 +75,8 @@ for f in "$T"/ref/*; do
 done
 [ $n -ge 20 ] || fail "only $n files compared"
 grep -q '"resumed": [1-9]' "$T/k/run.json" || fail "run.json does not count the resumes"
-echo "ok: $n result files byte-identical after 5 interruptions"
+# Finished probes are kept across an interruption and read back, not rerun; the state at a SIGTERM during the
+# oedometric leg was written, and is gone once the run completes.
+grep -qE '^\[resume\] [1-9][0-9]* finished probes kept' "$T/k6.err" "$T/final.err" || fail "no finished probe was read back"
+[ ! -e "$T/k/interrupted.h5" ] || fail "interrupted.h5 left after the run completed"
+echo "ok: $n result files byte-identical after 6 interruptions"

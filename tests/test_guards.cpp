@@ -135,3 +135,48 @@ TEST(Guards, InterruptStopsAfterTheStepInProgress) {
   clear_interrupt();
   EXPECT_NO_THROW(s.run_stage(hold(100)));
 }
+
+// A servo that cannot reach its target within the stage's steps (issue 15): a must_reach stage stops the run with
+// the axis, the target and the stress reached; the same stage without must_reach hands the state on as before, and
+// a target within the servo's reach converges untouched by the guard.
+TEST(Guards, ServoThatCannotReachItsTargetIsAFault) {
+  Stage far = isotropic_stage(1e7, -1, 300);  // 100 x the held stress in 300 steps: out of the servo's reach
+  far.check_interval = 50;
+  far.must_reach = true;
+  Simulation s = base();
+  try {
+    s.run_stage(far);
+    FAIL() << "no RunFault";
+  } catch (const RunFault& f) {
+    EXPECT_EQ(f.quantity, "servo") << f.what();
+    EXPECT_NE(std::string(f.what()).find("cannot hold 1e+07 Pa"), std::string::npos) << f.what();
+    EXPECT_EQ(f.step, base().step_count + 300);
+  }
+  Simulation quiet = base();
+  far.must_reach = false;
+  EXPECT_FALSE(quiet.run_stage(far).converged);
+  Simulation near = base();
+  Stage ok = isotropic_stage(1.02e5, -1, 20000);
+  ok.must_reach = true;
+  EXPECT_TRUE(near.run_stage(ok).converged);
+}
+
+// A strain-controlled leg that does not reach its stop stress in its steps is the same fault.
+TEST(Guards, LegShortOfItsStopStressIsAFault) {
+  Simulation s = base();
+  Stage leg;
+  leg.name = "leg";
+  leg.axis[2].mode = AxisControl::Mode::Strain;
+  leg.axis[2].rate = 1.0;
+  leg.stop_stress = 1e9;
+  leg.max_steps = 200;
+  leg.check_interval = 50;
+  leg.must_reach = true;
+  try {
+    s.run_stage(leg);
+    FAIL() << "no RunFault";
+  } catch (const RunFault& f) {
+    EXPECT_EQ(f.quantity, "servo") << f.what();
+    EXPECT_NE(std::string(f.what()).find("stage leg did not reach sz = 1e+09 Pa in its 200 steps"), std::string::npos) << f.what();
+  }
+}

@@ -92,6 +92,7 @@ class CrushModel : public StepHook {
 
   const std::vector<CrushEvent>& events() const { return events_; }
   void clear_events() { events_.clear(); }
+  void set_events(std::vector<CrushEvent> e) { events_ = std::move(e); }  // a resumed path (the counters: restore())
   uint64_t total_events() const { return total_events_; }
   double mass_lost() const { return mass_lost_; }
   // Events counted by the mother's generation (index 0: original grains broke).

@@ -26,6 +26,7 @@ class HistoryWriter {
   // Replace the rows by those of the CSV at csv_path() (a resumed run); returns their count. Throws InputError.
   size_t load_csv();
   const std::vector<HistoryRow>& rows() const { return rows_; }
+  void keep_first(size_t n) { if (n < rows_.size()) rows_.resize(n); }  // a resumed run: the rows of its phase
   std::string csv_path() const { return stem_ + ".csv"; }
   std::string h5_path() const { return stem_ + ".h5"; }
 

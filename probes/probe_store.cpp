@@ -1,0 +1,142 @@
+#include "probes/probe_store.hpp"
+
+#include <fmt/core.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "solver/io/io_util.hpp"
+
+namespace cp {
+
+namespace {
+constexpr const char* kMagic = "crushprobe-probe 1";
+std::string num(double v) { return fmt::format("{:.17g}", v); }
+
+struct Reader {
+  std::istringstream in;
+  std::string path;
+  std::string word() {
+    std::string w;
+    if (!(in >> w)) throw InputError(path + ": truncated probe record");
+    return w;
+  }
+  void expect(const char* key) {
+    const std::string w = word();
+    if (w != key) throw InputError(path + ": probe record: expected '" + key + "', found '" + w + "'");
+  }
+  double d() {
+    const std::string w = word();
+    char* end = nullptr;
+    const double v = std::strtod(w.c_str(), &end);
+    if (end == w.c_str() || *end) throw InputError(path + ": probe record: '" + w + "' is not a number");
+    return v;
+  }
+  uint64_t u() {
+    const std::string w = word();
+    char* end = nullptr;
+    const unsigned long long v = std::strtoull(w.c_str(), &end, 10);
+    if (end == w.c_str() || *end) throw InputError(path + ": probe record: '" + w + "' is not a count");
+    return v;
+  }
+};
+std::string event_line(const CrushEvent& e) {
+  return fmt::format("{} {} {} {} {} {} {} {} {} {} {} {} {} {} {} {}\n", e.step, num(e.time), e.id, e.generation, num(e.x[0]),
+                     num(e.x[1]), num(e.x[2]), num(e.radius), num(e.force), num(e.limit_force), num(e.mother_mass),
+                     num(e.mass_lost), num(e.rotation.w()), num(e.rotation.x()), num(e.rotation.y()), num(e.rotation.z()));
+}
+CrushEvent read_event(Reader& rd) {
+  CrushEvent e;
+  e.step = rd.u(), e.time = rd.d(), e.id = rd.u(), e.generation = (int32_t)rd.d();
+  for (int a = 0; a < 3; ++a) e.x[a] = rd.d();
+  e.radius = rd.d(), e.force = rd.d(), e.limit_force = rd.d(), e.mother_mass = rd.d(), e.mass_lost = rd.d();
+  const double w = rd.d(), x = rd.d(), y = rd.d(), z = rd.d();
+  e.rotation = Eigen::Quaterniond(w, x, y, z);
+  return e;
+}
+constexpr const char* kEventsMagic = "crushprobe-crush-events 1";
+}  // namespace
+
+void save_crush_events(const std::string& path, const std::vector<CrushEvent>& events) {
+  std::string s = std::string(kEventsMagic) + fmt::format("\nevents {}\n", events.size());
+  for (const CrushEvent& e : events) s += event_line(e);
+  s += "end\n";
+  io::write_text_atomic(path, s, "crushing events record");
+}
+
+std::vector<CrushEvent> load_crush_events(const std::string& path) {
+  std::ifstream f(path);
+  if (!f) throw InputError(path + ": cannot resume the crushing events: cannot open");
+  std::stringstream buf;
+  buf << f.rdbuf();
+  const std::string text = buf.str();
+  if (text.rfind(std::string(kEventsMagic) + "\n", 0) != 0) throw InputError(path + ": not a crushprobe crushing events record");
+  Reader rd{std::istringstream(text.substr(std::string(kEventsMagic).size() + 1)), path};
+  rd.expect("events");
+  std::vector<CrushEvent> v(rd.u());
+  for (CrushEvent& e : v) e = read_event(rd);
+  rd.expect("end");
+  return v;
+}
+
+void save_probe(const std::string& path, const ProbeResult& r) {
+  std::string s = std::string(kMagic) + "\n";
+  s += fmt::format("alpha_deg {}\nconvention {}\nmode {}\n", num(r.alpha_deg), r.convention.empty() ? "-" : r.convention, (int)r.mode);
+  s += fmt::format("dsigma {} {} {}\ndstrain {} {} {}\n", num(r.dsigma[0]), num(r.dsigma[1]), num(r.dsigma[2]), num(r.dstrain[0]),
+                   num(r.dstrain[1]), num(r.dstrain[2]));
+  s += fmt::format("steps {}\ncrush_events {}\nmass_lost_fraction {}\nsliding_contacts_max {}\n", r.steps, r.crush_events,
+                   num(r.mass_lost_fraction), r.sliding_contacts_max);
+  s += fmt::format("equilibrated {}\novershoot {}\nmax_stress_error {}\n", (int)r.equilibrated, (int)r.overshoot, num(r.max_stress_error));
+  s += fmt::format("history {}\n", r.history.size());
+  for (const auto& h : r.history) s += fmt::format("{} {} {} {} {}\n", num(h[0]), num(h[1]), num(h[2]), num(h[3]), num(h[4]));
+  s += fmt::format("crushed_ids {}\n", r.crushed_ids.size());
+  for (const uint64_t id : r.crushed_ids) s += fmt::format("{}\n", id);
+  s += fmt::format("crush_log {}\n", r.crush_log.size());
+  for (const CrushEvent& e : r.crush_log) s += event_line(e);
+  s += "end\n";
+  io::write_text_atomic(path, s, "probe record");
+}
+
+bool load_probe(const std::string& path, ProbeResult& out) {
+  std::ifstream f(path);
+  if (!f) return false;
+  std::stringstream buf;
+  buf << f.rdbuf();
+  const std::string text = buf.str();
+  if (text.size() < 4 || text.compare(text.size() - 4, 4, "end\n") != 0) return false;  // torn: recompute
+  if (text.rfind(std::string(kMagic) + "\n", 0) != 0) throw InputError(path + ": not a crushprobe probe record");
+  Reader rd{std::istringstream(text.substr(std::string(kMagic).size() + 1)), path};
+  ProbeResult r;
+  rd.expect("alpha_deg"), r.alpha_deg = rd.d();
+  rd.expect("convention"), r.convention = rd.word();
+  if (r.convention == "-") r.convention.clear();
+  rd.expect("mode"), r.mode = (ModelMode)rd.u();
+  rd.expect("dsigma");
+  for (double& v : r.dsigma) v = rd.d();
+  rd.expect("dstrain");
+  for (double& v : r.dstrain) v = rd.d();
+  rd.expect("steps"), r.steps = rd.u();
+  rd.expect("crush_events"), r.crush_events = rd.u();
+  rd.expect("mass_lost_fraction"), r.mass_lost_fraction = rd.d();
+  rd.expect("sliding_contacts_max"), r.sliding_contacts_max = rd.u();
+  rd.expect("equilibrated"), r.equilibrated = rd.u() != 0;
+  rd.expect("overshoot"), r.overshoot = rd.u() != 0;
+  rd.expect("max_stress_error"), r.max_stress_error = rd.d();
+  rd.expect("history");
+  r.history.resize(rd.u());
+  for (auto& h : r.history)
+    for (double& v : h) v = rd.d();
+  rd.expect("crushed_ids");
+  r.crushed_ids.resize(rd.u());
+  for (uint64_t& id : r.crushed_ids) id = rd.u();
+  rd.expect("crush_log");
+  r.crush_log.resize(rd.u());
+  for (CrushEvent& e : r.crush_log) e = read_event(rd);
+  rd.expect("end");
+  out = std::move(r);
+  return true;
+}
+
+}  // namespace cp

@@ -1,0 +1,44 @@
+#!/usr/bin/env bash
+# Resume of an oedometric path after a finished point (issue 15): the golden tiny crushing run (tests/golden/
+# crushing.toml) with two points, 25 and 45 MPa, and periodic checkpoints, is killed (SIGKILL) once point A is
+# written, while it loads to B; `run --resume` must go on from A (not from the start) and end with the same bytes
+# as an uninterrupted run in every result file (run.json, the log and PNGs excepted: dates, timings, matplotlib).
+# Usage: cli_resume_path.sh CRUSHPROBE
+set -euo pipefail
+EXE="$1"
+SRC="$(cd "$(dirname "$0")/.." && pwd)"
+T="$(mktemp -d)"
+trap 'kill $(jobs -p) 2>/dev/null || true; [ -n "${CRUSHPROBE_KEEP:-}" ] || rm -rf "$T"' EXIT
+fail() { echo "FAIL: $*" >&2; exit 1; }
+sed -e 's/^points = \[45e6\]/points = [25e6, 45e6]/' -e 's/^threads = 2/threads = 2\ncheckpoint_interval = 20000/' \
+  "$SRC/tests/golden/crushing.toml" > "$T/job.toml"
+grep -q '^points = \[25e6, 45e6\]' "$T/job.toml" || fail "job edit"
+
+"$EXE" run "$T/job.toml" -o "$T/ref" > "$T/ref.out" 2> "$T/ref.err" || fail "reference run: $(tail -2 "$T/ref.err")"
+[ -e "$T/ref/checkpoint.h5" ] || fail "no periodic checkpoint.h5"
+"$EXE" table2 "$T/ref/checkpoint.h5" > /dev/null || fail "checkpoint.h5 does not read back"
+
+"$EXE" run "$T/job.toml" -o "$T/k" > "$T/k1.out" 2> "$T/k1.err" &
+pid=$!
+# a progress line of the leg to B: point A and its resume phase are written before it
+on_leg_b() { awk '/^\[oedometer\] point A/ { a = 1 } a && /^\[oedometer\] step/ { f = 1 } END { exit !f }' "$T/k1.err"; }
+for _ in $(seq 3000); do on_leg_b && break
+  kill -0 $pid 2>/dev/null || break; sleep 0.1; done
+kill -0 $pid 2>/dev/null || fail "the run ended before the leg to B: $(tail -2 "$T/k1.err")"
+grep -q '^\[oedometer\] point A' "$T/k1.err" || fail "killed before point A was written"
+kill -KILL $pid
+wait $pid 2>/dev/null || true
+[ "$(cut -d' ' -f1 "$T/k/resume/phase")" = point_A ] || fail "phase after point A: $(cat "$T/k/resume/phase")"
+"$EXE" run --resume "$T/k" > "$T/k2.out" 2> "$T/k2.err" || fail "resume: $(tail -2 "$T/k2.err")"
+grep -q '^\[resume\] the path goes on after point A' "$T/k2.err" || fail "did not resume after point A: $(grep resume "$T/k2.err")"
+! grep -q '^\[compaction\]' "$T/k2.err" || fail "the resumed run packed the specimen again"
+n=0
+for f in "$T"/ref/*; do
+  b=$(basename "$f")
+  case "$b" in run.json|log.crushprobe|*.png) continue ;; esac
+  [ -e "$T/k/$b" ] || fail "missing after resume: $b"
+  cmp -s "$f" "$T/k/$b" || fail "differs after resume: $b"
+  n=$((n + 1))
+done
+[ $n -ge 15 ] || fail "only $n files compared"
+echo "ok: $n result files byte-identical after a kill between points A and B"
