@@ -9,7 +9,7 @@
 #include <sstream>
 
 #include "app/campaign_file.hpp"
-#include "probes/columns.hpp"
+#include "solver/io/columns.hpp"
 #include "probes/rendulic.hpp"
 #include "solver/guards.hpp"
 #include "solver/io/checkpoint.hpp"

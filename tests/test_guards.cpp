@@ -156,7 +156,8 @@ TEST(Guards, ServoThatCannotReachItsTargetIsAFault) {
   far.must_reach = false;
   EXPECT_FALSE(quiet.run_stage(far).converged);
   Simulation near = base();
-  Stage ok = isotropic_stage(1.02e5, -1, 20000);
+  Stage ok = isotropic_stage(1e5, -1, 20000);  // the stress base() was brought to, at its servo speed
+  ok.max_rate = 1000;
   ok.must_reach = true;
   EXPECT_TRUE(near.run_stage(ok).converged);
 }
