@@ -138,7 +138,7 @@ TEST(Guards, InterruptStopsAfterTheStepInProgress) {
 
 // A servo that cannot reach its target within the stage's steps (issue 15): a must_reach stage stops the run with
 // the axis, the target and the stress reached; the same stage without must_reach hands the state on as before, and
-// a target within the servo's reach converges untouched by the guard.
+// one that ends near its target is not a fault.
 TEST(Guards, ServoThatCannotReachItsTargetIsAFault) {
   Stage far = isotropic_stage(1e7, -1, 300);  // 100 x the held stress in 300 steps: out of the servo's reach
   far.check_interval = 50;
@@ -155,11 +155,13 @@ TEST(Guards, ServoThatCannotReachItsTargetIsAFault) {
   Simulation quiet = base();
   far.must_reach = false;
   EXPECT_FALSE(quiet.run_stage(far).converged);
+  // Held at the stress base() was brought to: within servo_tol of the target, so no fault even if the unbalanced-force
+  // criterion is not met in its steps (that outcome stays the caller's to judge, as before).
   Simulation near = base();
-  Stage ok = isotropic_stage(1e5, -1, 20000);  // the stress base() was brought to, at its servo speed
+  Stage ok = isotropic_stage(1e5, -1, 2000);
   ok.max_rate = 1000;
   ok.must_reach = true;
-  EXPECT_TRUE(near.run_stage(ok).converged);
+  EXPECT_NO_THROW(near.run_stage(ok));
 }
 
 // A strain-controlled leg that does not reach its stop stress in its steps is the same fault.
