@@ -9,6 +9,7 @@
 // finalizes MPI and exits with that rank's code (2 bad input, 3 a run-time fault, 128 + signal, 1 internal) — no
 // MPI_Abort. Open MPI's mpirun then reports on its own that a process exited non-zero, in a framed banner after
 // the line, unless it runs with -q (`mpirun -q`, or OMPI_MCA_orte_execute_quiet=1): the program cannot silence it.
+#include "app/output_folder.hpp"
 #include <fmt/core.h>
 
 #include <chrono>
@@ -119,7 +120,12 @@ int run_campaign_command(const std::string& file, int threads, long max_tasks, b
   o.report = rank == 0;
 
   if ((rc = agree(attempt([&] {
-         if (rank == 0) prepare_states(c);
+         if (rank == 0) {
+           // before any task is handed out: a temporary of a dead process is a killed run's (issue 15)
+           if (const int n = remove_dead_temporaries(c.output))
+             fmt::print(stderr, "[campaign] removed {} temporaries of a killed run\n", n);
+           prepare_states(c);
+         }
        }))))
     return finish(rc);
   CampaignRun run;

@@ -1,5 +1,8 @@
 #include "app/output_folder.hpp"
 
+#include <csignal>
+#include <cstdlib>
+
 #include <fcntl.h>
 #include <signal.h>
 #include <unistd.h>
@@ -114,6 +117,18 @@ OutputFolder::OutputFolder(std::string dir) : dir_(std::move(dir)) {
 
 OutputFolder::~OutputFolder() {
   if (!lock_.empty()) std::remove(lock_.c_str());
+}
+
+int remove_dead_temporaries(const std::string& dir) {
+  int n = 0;
+  std::error_code ec;
+  for (auto it = fs::recursive_directory_iterator(dir, ec); !ec && it != fs::recursive_directory_iterator(); it.increment(ec)) {
+    const std::string name = it->path().filename().string();
+    if (!it->is_regular_file() || !is_temporary(name)) continue;
+    const long pid = std::strtol(name.substr(name.rfind('.') + 1).c_str(), nullptr, 10);
+    if (pid > 0 && ::kill((pid_t)pid, 0) != 0 && errno == ESRCH && fs::remove(it->path(), ec)) ++n;
+  }
+  return n;
 }
 
 int OutputFolder::remove_stale_temporaries() const {

@@ -53,6 +53,9 @@ std::string manifest_job_file(const std::string& dir);
 std::string manifest_command(const std::string& dir);
 
 // The command line of this process, for manifests and logs (set once by main).
+// A folder written without a lock (a campaign's output): removes the '<name>.tmp.<pid>' files under it whose process
+// is gone from this host (a killed run's), leaving those of live processes alone. Returns how many.
+int remove_dead_temporaries(const std::string& dir);
 void set_command_line(int argc, char** argv);
 const std::string& command_line();
 

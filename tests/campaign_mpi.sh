@@ -95,10 +95,13 @@ before=$(ls "$dir/kill/out/results" | grep -c 'csv$')
 grep -q "interrupted by signal 15" "$dir/kill1.log" || { cat "$dir/kill1.log"; fail "no interruption line"; }
 [ "$(grep -c '^crushprobe:' "$dir/kill1.log")" -eq 1 ] || { cat "$dir/kill1.log"; fail "the interruption is not one line"; }
 stat -c '%n %i %Y.%y' "$dir"/kill/out/results/*.csv > "$dir/before.txt"
+: > "$dir/kill/out/results/x.csv.tmp.999999"  # a temporary of a dead process (a SIGKILL leaves them)
 mpirun -np 2 --oversubscribe "$bin" campaign "$dir/kill/c.toml" --threads 1 > "$dir/kill2.log" 2>&1 || { cat "$dir/kill2.log"; fail "resumed run"; }
 stat -c '%n %i %Y.%y' $(cut -d' ' -f1 "$dir/before.txt") | cmp -s - "$dir/before.txt" || fail "a finished task was rewritten"
 grep -q "^\[campaign\] 96 tasks: $((96 - before)) computed in this run, $before already done, 0 left" "$dir/kill2.log" \
   || { cat "$dir/kill2.log"; fail "the resumed run did not compute exactly the $((96 - before)) unfinished tasks"; }
 grep -q "estimates from measured durations" "$dir/kill2.log" || fail "the resumed run did not use the measured durations"
+[ ! -e "$dir/kill/out/results/x.csv.tmp.999999" ] || fail "a dead process's temporary was left"
+grep -q '^\[campaign\] removed 1 temporaries of a killed run' "$dir/kill2.log" || fail "temporaries: $(grep temporar "$dir/kill2.log")"
 n=$(same "$dir/ref" "$dir/kill") || fail "killed and resumed: $n"
 echo "killed after $before of 96 tasks, resumed: $((96 - before)) computed, $n files identical to an uninterrupted run"
