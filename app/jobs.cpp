@@ -204,6 +204,21 @@ void write_phase(const std::string& dir, const std::string& phase, size_t rows) 
 std::string initial_state_path(const JobConfig& c) {
   return c.oedometer ? c.output + "/point_" + c.oedo.probe_at + ".h5" : c.output + "/initial.h5";
 }
+// The Table-2 row of a checkpoint (crushprobe table2, and the points a resumed path has passed): the state with its
+// forces, and its crushing counters when the job that wrote it had a [crushing] section.
+Table2Row table2_row_of(const std::string& path, const std::string& point) {
+  Simulation sim;
+  read_checkpoint(sim, path);
+  sim.init();
+  sim.compute_forces();
+  const JobConfig c = job_of_checkpoint(path);
+  std::unique_ptr<CrushModel> crush;
+  if (c.crushing.enabled) {
+    crush = std::make_unique<CrushModel>(c.crushing.params);
+    crush->restore(read_checkpoint_extra(path, "crushing"));
+  }
+  return table2_row(sim, crush.get(), point, c.crushing.grading);
+}
 std::string handover_of(const std::string& checkpoint) {
   const auto prov = read_checkpoint_provenance(checkpoint);
   return prov.count("state_handover") ? prov.at("state_handover") : "";
@@ -402,17 +417,8 @@ int run_job_phases(const JobConfig& c, Simulation& sim, HistoryWriter& hist, std
       rs.load(c.output + "/resume/oedometer.txt");
       for (OedometerPoint& p : rs.done) {
         p.checkpoint = c.output + "/point_" + p.name + ".h5";
-        Simulation at;
-        read_checkpoint(at, p.checkpoint);
-        at.init();
-        at.compute_forces();
-        std::unique_ptr<CrushModel> cm;
-        if (crush) {
-          cm = std::make_unique<CrushModel>(c.crushing.params);
-          cm->restore(read_checkpoint_extra(p.checkpoint, "crushing"));
-          p.proximity = c.output + "/proximity_" + p.name;
-        }
-        p.row = table2_row(at, cm.get(), p.name, c.crushing.grading);
+        if (crush) p.proximity = c.output + "/proximity_" + p.name;
+        p.row = table2_row_of(p.checkpoint, p.name);
       }
       fmt::print(stderr, "[resume] the path goes on after point {} ({} history rows kept)\n", rs.done.back().name, hist.rows().size());
     }
@@ -585,20 +591,9 @@ int run_job_phases(const JobConfig& c, Simulation& sim, HistoryWriter& hist, std
 int run_table2(const std::vector<std::string>& checkpoints) {
   std::vector<std::string> rows;  // every checkpoint is read before anything is printed
   for (const auto& path : checkpoints) {
-    Simulation sim;
-    read_checkpoint(sim, path);
-    sim.init();
-    sim.compute_forces();
     const auto prov = read_checkpoint_provenance(path);
-    const JobConfig c = job_of_checkpoint(path);
-    std::unique_ptr<CrushModel> crush;
-    if (c.crushing.enabled) {
-      crush = std::make_unique<CrushModel>(c.crushing.params);
-      crush->restore(read_checkpoint_extra(path, "crushing"));
-    }
     const std::string point = prov.count("point") ? prov.at("point") : "-";
-    rows.push_back(fmt::format("{:<24}{}", std::filesystem::path(path).filename().string(),
-                               table2_row(sim, crush.get(), point, c.crushing.grading).format()));
+    rows.push_back(fmt::format("{:<24}{}", std::filesystem::path(path).filename().string(), table2_row_of(path, point).format()));
   }
   fmt::print("{:<24}{}\n", "checkpoint", Table2Row::header());
   for (const std::string& r : rows) fmt::print("{}\n", r);

@@ -9,6 +9,7 @@
 set -euo pipefail
 EXE="$1"
 SRC="$(cd "$(dirname "$0")/.." && pwd)"
+. "$SRC/tests/resume_lib.sh"
 T="$(mktemp -d)"
 trap 'kill $(jobs -p) 2>/dev/null || true; [ -n "${CRUSHPROBE_KEEP:-}" ] || rm -rf "$T"' EXIT
 fail() { echo "FAIL: $*" >&2; exit 1; }
@@ -69,16 +70,9 @@ done
 "$EXE" "${cmd[@]}" > "$T/final.out" 2> "$T/final.err" || fail "final resume: $(tail -2 "$T/final.err")"
 grep -q '"status": "complete"' "$T/k/run.json" || fail "final run.json not complete"
 [ ! -e "$T/k/history.csv.tmp.999999" ] || fail "stale temporary not removed"
-n=0
-for f in "$T"/ref/*; do
-  b=$(basename "$f")
-  case "$b" in run.json|log.crushprobe|*.png) continue ;; esac
-  [ -e "$T/k/$b" ] || fail "missing after resume: $b"
-  cmp -s "$f" "$T/k/$b" || fail "differs after resume: $b"
-  n=$((n + 1))
-done
+n=$(same_results "$T/ref" "$T/k") || fail "$n"
 [ $n -ge 20 ] || fail "only $n files compared"
-# The checkpoints name the command that started the run, also after five resumes.
+# The checkpoints name the command that started the run, also after six interruptions.
 /usr/bin/python3 -c "import h5py, sys; c = h5py.File(sys.argv[1], 'r').attrs['command']; c = c.decode() if isinstance(c, bytes) else c; \
 assert c == sys.argv[2], (c, sys.argv[2])" "$T/k/point_A.h5" "crushprobe ${cmd0[*]}" || fail "point_A.h5: command attribute"
 grep -q '"resumed": [1-9]' "$T/k/run.json" || fail "run.json does not count the resumes"

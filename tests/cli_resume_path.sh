@@ -7,6 +7,7 @@
 set -euo pipefail
 EXE="$1"
 SRC="$(cd "$(dirname "$0")/.." && pwd)"
+. "$SRC/tests/resume_lib.sh"
 T="$(mktemp -d)"
 trap 'kill $(jobs -p) 2>/dev/null || true; [ -n "${CRUSHPROBE_KEEP:-}" ] || rm -rf "$T"' EXIT
 fail() { echo "FAIL: $*" >&2; exit 1; }
@@ -35,13 +36,6 @@ wait $pid 2>/dev/null || true
 "$EXE" run --resume "$T/k" > "$T/k2.out" 2> "$T/k2.err" || fail "resume: $(tail -2 "$T/k2.err")"
 grep -q '^\[resume\] the path goes on after point A' "$T/k2.err" || fail "did not resume after point A: $(grep resume "$T/k2.err")"
 ! grep -q '^\[compaction\]' "$T/k2.err" || fail "the resumed run packed the specimen again"
-n=0
-for f in "$T"/ref/*; do
-  b=$(basename "$f")
-  case "$b" in run.json|log.crushprobe|*.png) continue ;; esac
-  [ -e "$T/k/$b" ] || fail "missing after resume: $b"
-  cmp -s "$f" "$T/k/$b" || fail "differs after resume: $b"
-  n=$((n + 1))
-done
+n=$(same_results "$T/ref" "$T/k") || fail "$n"
 [ $n -ge 15 ] || fail "only $n files compared"
 echo "ok: $n result files byte-identical after a kill between points A and B"
