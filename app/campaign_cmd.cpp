@@ -120,16 +120,21 @@ int run_campaign_command(const std::string& file, int threads, long max_tasks, b
   o.report = rank == 0;
 
   if ((rc = agree(attempt([&] {
-         if (rank == 0) {
-           // before any task is handed out: a temporary of a dead process is a killed run's (issue 15)
+         // before any task is handed out: a temporary of a dead process is a killed run's (issue 15)
+         if (rank == 0)
            if (const int n = remove_dead_temporaries(c.output))
              fmt::print(stderr, "[campaign] removed {} temporaries of a killed run\n", n);
-           prepare_states(c);
-         }
        }))))
     return finish(rc);
+  // Every rank prepares its share of the missing states (whole chains of continued paths), then rank 0 tabulates them.
+  if ((rc = agree(attempt([&] { prepare_states(c, rank, size); })))) return finish(rc);
   CampaignRun run;
   if ((rc = agree(attempt([&] { run = prepare_campaign_run(c, o); })))) return finish(rc);
+  // The states as Table 4, once they are known to open (a refused campaign writes nothing).
+  if ((rc = agree(attempt([&] {
+         if (rank == 0) write_states_table(c);
+       }))))
+    return finish(rc);
 
   CampaignTransport tr;
 #ifdef CRUSHPROBE_HAVE_MPI

@@ -56,6 +56,8 @@ Section<CampaignState> prepare_section() {
       {"ig_stop", "-", gt(0), "... or at this grading index I_G (Table 4)", r(&RadialPathSpec::ig_stop), {}, {}, false, true, "unset"},
       {"dp_fraction", "-", between(0, 1, true, false), "increments of p, as a fraction of p", r(&RadialPathSpec::dp_fraction), {}, {},
        false, true},
+      {"from", "", any(), "an earlier state whose radial path this one continues (its grains, seed and eta)", q(&StatePreparation::from),
+       {}, {}, false, false, "\"\" (from the confinement)"},
   };
   s.check = [](CampaignState& c, Document& d, const std::string& path) {
     c.prepare = true;
@@ -123,6 +125,31 @@ void check_campaign(CampaignFile& f, Document& d) {
     CampaignState& s = c.states[i];
     if (!names.insert(s.name).second) d.fail("state[" + std::to_string(i) + "].name", "'" + s.name + "' appears twice");
     s.checkpoint = resolve(s.checkpoint);
+  }
+  // A continued path (prepare.from): the earlier state's grains, seed and eta, and a stop further along its path.
+  for (size_t i = 0; i < c.states.size(); ++i) {
+    StatePreparation& q = c.states[i].preparation;
+    if (q.from.empty()) continue;
+    const std::string key = "state[" + std::to_string(i) + "].prepare.";
+    long j = -1;
+    for (size_t k = 0; k < i; ++k)
+      if (c.states[k].name == q.from) j = (long)k;
+    if (j < 0) d.fail(key + "from", "'" + q.from + "' is not the name of an earlier [[state]]");
+    const StatePreparation& f = c.states[(size_t)j].preparation;
+    if (!c.states[(size_t)j].prepare || !f.radial) d.fail(key + "from", "state '" + q.from + "' has no radial path to continue");
+    if (!q.radial) d.fail(key + "from", "needs a stop of its own (ig_stop or p_stop)");
+    for (const char* k : {"grains", "seed"})
+      if (d.has(key + k)) d.fail(key + k, std::string("is that of state '") + q.from + "' (prepare.from): give one of them");
+    if (d.has(key + "eta") && q.path.eta != f.path.eta)
+      d.fail(key + "eta", "differs from that of state '" + q.from + "' whose path it continues (prepare.from)");
+    if (q.path.ig_stop > 0 && f.path.ig_stop > 0 && !(q.path.ig_stop > f.path.ig_stop))
+      d.fail(key + "ig_stop", "must exceed that of state '" + q.from + "' (" + format_number(f.path.ig_stop) + "), whose path it continues");
+    if (q.path.p_stop > 0 && f.path.p_stop > 0 && !(q.path.p_stop > f.path.p_stop))
+      d.fail(key + "p_stop", "must exceed that of state '" + q.from + "' (" + format_number(f.path.p_stop) + "), whose path it continues");
+    q.from_index = j;
+    q.grains = f.grains;
+    q.seed = f.seed;
+    q.path.eta = f.path.eta;
   }
   c.models.clear();
   for (const std::string& m : f.models)

@@ -19,6 +19,7 @@
 #include "probes/envelope.hpp"
 #include "solver/io/checkpoint.hpp"
 #include "solver/guards.hpp"
+#include "solver/io/columns.hpp"
 #include "solver/io/io_util.hpp"
 #include "solver/specimen.hpp"
 
@@ -168,40 +169,185 @@ TaskResult run_task(const Campaign& c, const CampaignTask& t, const Simulation& 
 }
 
 // ----------------------------------------------------------------------------------------------- runner
-void prepare_states(const Campaign& c) {
-  for (const CampaignState& s : c.states) {
-    if (fs::exists(s.checkpoint) || !s.prepare) continue;
+namespace {
+// The radial path's table (<output>/paths/<state>.csv, Fig. 16): one row per increment, and the confined state and
+// the final hold; stored in the state's checkpoint too (extra "radial_path"), so that a state continuing the path
+// (prepare.from) starts its table with its predecessor's rows.
+const std::vector<std::string> kRadialCols = {"increment", "step", "p", "q", "q_over_p", "sx", "sy", "sz", "ev",
+                                              "porosity", "porosity_mc", "grading_index", "particles", "events", "stage_code"};
+const char* kStageNames[3] = {"confined", "radial", "hold"};
+struct RadialRows {
+  std::vector<std::vector<double>> rows;
+  void add(const Simulation& sim, const CrushModel* crush, const GradingParams& gp, double increment, int stage) {
+    const State m = sim.measure();
+    const double lost = crush ? crush->mass_lost() : 0.0, p = m.mean_stress();
+    const double q = m.stress[2] - 0.5 * (m.stress[0] + m.stress[1]);
+    const double ev = 1 - (1 - m.strain[0]) * (1 - m.strain[1]) * (1 - m.strain[2]);
+    rows.push_back({increment, (double)m.step, p, q, p > 0 ? q / p : 0.0, m.stress[0], m.stress[1], m.stress[2], ev, m.porosity,
+                    porosity_mass_conserving(sim, m.porosity, lost), grading_index(sim, lost, gp), (double)m.particles,
+                    crush ? (double)crush->total_events() : 0.0, (double)stage});
+  }
+  CheckpointArray saved() const {
+    CheckpointArray a{"radial_path", {}, {}, {}, "the radial path of this state from its confinement, row by row (paths/<state>.csv)"};
+    for (size_t r = 0; r < rows.size(); ++r)
+      for (size_t k = 0; k < kRadialCols.size(); ++k) {
+        a.values.push_back(rows[r][k]);
+        a.labels.push_back(kRadialCols[k] + "[" + std::to_string(r) + "]");
+        a.units.push_back(kRadialCols[k] == "stage_code" ? "1" : find_column(kRadialCols[k])->unit);
+      }
+    return a;
+  }
+  void restore(const std::vector<double>& v, const std::string& from) {
+    if (v.size() % kRadialCols.size()) throw InputError(from + ": extra 'radial_path' is not a table of " + std::to_string(kRadialCols.size()) + " columns");
+    for (size_t i = 0; i < v.size(); i += kRadialCols.size()) rows.emplace_back(v.begin() + (long)i, v.begin() + (long)(i + kRadialCols.size()));
+  }
+  void write(const std::string& stem, const std::map<std::string, std::string>& attrs) const {
+    ResultsTable t;
+    t.attrs = attrs;
+    std::vector<std::string> stage;
+    for (const auto& r : rows) stage.push_back(kStageNames[std::clamp((int)r.back(), 0, 2)]);
+    t.add_text("stage", stage);
+    for (size_t k = 0; k + 1 < kRadialCols.size(); ++k) {
+      std::vector<double> col;
+      for (const auto& r : rows) col.push_back(r[k]);
+      t.add(kRadialCols[k], col);
+    }
+    t.write(stem);
+  }
+};
+
+// The states a rank prepares: those of every chain (a state and the states continuing its path) whose index among
+// the chains is rank mod ranks.
+std::vector<bool> states_of_rank(const Campaign& c, int rank, int ranks) {
+  std::vector<long> chain(c.states.size(), -1);
+  long chains = 0;
+  for (size_t i = 0; i < c.states.size(); ++i) {
+    const long f = c.states[i].preparation.from_index;
+    chain[i] = f >= 0 ? chain[(size_t)f] : chains++;
+  }
+  std::vector<bool> mine(c.states.size());
+  for (size_t i = 0; i < c.states.size(); ++i) mine[i] = chain[i] % std::max(ranks, 1) == rank;
+  return mine;
+}
+}  // namespace
+
+void prepare_states(const Campaign& c, int rank, int ranks) {
+  const std::vector<bool> mine = states_of_rank(c, rank, ranks);
+  for (size_t i = 0; i < c.states.size(); ++i) {
+    const CampaignState& s = c.states[i];
+    if (!mine[i] || fs::exists(s.checkpoint) || !s.prepare) continue;
     const StatePreparation& q = s.preparation;
-    SpecimenSpec spec;
-    spec.preset = "custom";
-    spec.n_grains = q.grains;
-    spec.seed = q.seed;
-    SolverParams prm = c.solver;
-    prm.threads = c.threads;
-    Simulation sim = generated_specimen(spec, c.material, c.walls, prm);
-    const ConfinementResult cr = confine(sim, c.confinement);
-    fmt::print(stderr, "[campaign] state {}: confined to {:.4g} Pa ({} / {})\n", s.name, c.confinement.pressure, cr.compaction.reason,
-               cr.hold.reason);
-    apply_fragment_mass_scaling(sim, c.crushing);
+    const auto t0 = std::chrono::steady_clock::now();
+    std::optional<CrushModel> crush;
+    if (q.radial && c.crushing.enabled) crush.emplace(c.crushing.params);
+    RadialRows rows;
+    Simulation sim;
+    if (q.from_index >= 0) {  // the path goes on from the earlier state (prepared before it: the same chain)
+      const std::string& from = c.states[(size_t)q.from_index].checkpoint;
+      if (!fs::exists(from)) throw InputError(c.source + ": state '" + s.name + "': the state it continues has no checkpoint " + from);
+      read_checkpoint(sim, from);
+      sim.init();
+      sim.set_threads(c.threads);
+      if (crush) crush->restore(read_checkpoint_extra(from, "crushing"));
+      rows.restore(read_checkpoint_extra(from, "radial_path"), from);
+      fmt::print(stderr, "[campaign] state {}: continues the radial path of state {} ({} rows)\n", s.name, q.from, rows.rows.size());
+    } else {
+      SpecimenSpec spec;
+      spec.preset = "custom";
+      spec.n_grains = q.grains;
+      spec.seed = q.seed;
+      SolverParams prm = c.solver;
+      prm.threads = c.threads;
+      sim = generated_specimen(spec, c.material, c.walls, prm);
+      const ConfinementResult cr = confine(sim, c.confinement);
+      fmt::print(stderr, "[campaign] state {}: confined to {:.4g} Pa ({} / {})\n", s.name, c.confinement.pressure, cr.compaction.reason,
+                 cr.hold.reason);
+      apply_fragment_mass_scaling(sim, c.crushing);
+      sim.reset_reference_lengths();  // the path's strains (ev) from the confined state
+      rows.add(sim, nullptr, c.crushing.grading, 0, 0);
+    }
     std::vector<CheckpointArray> extra;
     if (q.radial) {
-      std::optional<CrushModel> crush;
-      if (c.crushing.enabled) {
-        crush.emplace(c.crushing.params);
-        sim.hook = &*crush;
-      }
-      const RadialPathResult rr = run_radial_path(sim, crush ? &*crush : nullptr, q.path, c.crushing.grading);
+      if (crush) sim.hook = &*crush;
+      const double inc0 = rows.rows.empty() ? 0 : rows.rows.back()[0];
+      const RadialPathResult rr = run_radial_path(sim, crush ? &*crush : nullptr, q.path, c.crushing.grading, [&](const RadialPathResult& r) {
+        rows.add(sim, crush ? &*crush : nullptr, c.crushing.grading, inc0 + (double)r.increments, 1);
+        fmt::print(stderr, "[campaign] state {}: increment {}, p {:.4g} Pa, q/p {:.3f}, I_G {:.4f}, {} grains, {:.0f} s\n", s.name,
+                   inc0 + (double)r.increments, r.p, r.p > 0 ? r.q / r.p : 0.0, r.grading_index, sim.p.size(),
+                   std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+      });
       sim.hook = nullptr;
+      if (crush && q.path.quiet_steps > 0) rows.add(sim, &*crush, c.crushing.grading, inc0 + (double)rr.increments, 2);
       fmt::print(stderr, "[campaign] state {}: radial path eta {} -> p {:.4g} Pa, q/p {:.3f}, I_G {:.4f} ({}, {} increments)\n",
                  s.name, q.path.eta, rr.p, rr.q / rr.p, rr.grading_index, rr.reason, rr.increments);
       if (crush) extra.push_back(CrushModel::saved_array(crush->save()));
+      extra.push_back(rows.saved());
     }
     std::error_code ec;
     fs::create_directories(fs::path(s.checkpoint).parent_path(), ec);
+    if (q.radial) {  // tables first: the checkpoint, written last, marks the state done
+      fs::create_directories(c.output + "/paths", ec);
+      rows.write(c.output + "/paths/" + s.name, {{"state", s.name}, {"eta", fmt::format("{}", q.path.eta)}});
+      write_gsd(sim, crush ? crush->mass_lost() : 0.0, c.crushing.grading, c.output + "/paths/gsd_" + s.name);
+    }
     write_checkpoint(sim, s.checkpoint, {{"command", "campaign " + c.source + ": prepare state " + s.name}, {"settings", c.settings}},
                      extra);
-    fmt::print(stderr, "[campaign] prepared state {} -> {}\n", s.name, s.checkpoint);
+    fmt::print(stderr, "[campaign{}] prepared state {} -> {} ({:.0f} s)\n", ranks > 1 ? fmt::format(" rank {}", rank) : "", s.name, s.checkpoint,
+               std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
   }
+}
+
+void write_states_table(const Campaign& c) {
+  ResultsTable t;
+  std::vector<std::string> names;
+  std::vector<std::vector<double>> cols(14);
+  size_t gens = 0;
+  std::vector<std::vector<uint64_t>> by_gen;
+  for (const CampaignState& s : c.states) {
+    if (!fs::exists(s.checkpoint)) continue;
+    Simulation sim = c.open_state ? c.open_state(s.checkpoint, false) : Simulation{};
+    if (!c.open_state) {
+      read_checkpoint(sim, s.checkpoint);
+      sim.init();
+    }
+    sim.set_threads(1);
+    sim.compute_forces();
+    std::optional<CrushModel> crush;
+    if (c.crushing.enabled) {
+      const std::vector<double> saved = read_checkpoint_extra(s.checkpoint, "crushing");
+      if (!saved.empty()) {
+        crush.emplace(c.crushing.params);
+        crush->restore(saved);
+      }
+    }
+    const Table2Row row = table2_row(sim, crush ? &*crush : nullptr, s.name, c.crushing.grading);
+    const State m = sim.measure();
+    const double p = m.mean_stress(), q = m.stress[2] - 0.5 * (m.stress[0] + m.stress[1]);
+    names.push_back(s.name);
+    const double vals[14] = {s.prepare && s.preparation.radial ? s.preparation.path.eta : -1, p > 0 ? q / p : 0, row.grading_index, p, q,
+                             probe_magnitude(c.probe, m), row.sx, row.sy, row.sz, (double)row.n, (double)row.events, row.porosity,
+                             row.porosity_mc, row.mass_lost_fraction};
+    for (int k = 0; k < 14; ++k) cols[(size_t)k].push_back(vals[k]);
+    by_gen.push_back(row.by_generation);
+    gens = std::max(gens, row.by_generation.size());
+  }
+  t.add_text("state_name", names);
+  const char* cn[14] = {"eta_path", "q_over_p", "grading_index", "p", "q", "dsigma", "sx", "sy", "sz", "particles", "events",
+                        "porosity", "porosity_mc", "mass_lost_fraction"};
+  for (int k = 0; k < 14; ++k) t.add(cn[k], cols[(size_t)k]);
+  for (size_t g = 0; g < std::min<size_t>(gens, 9); ++g) {
+    std::vector<double> v;
+    for (const auto& b : by_gen) {
+      double n = 0;  // the 9th column holds the 9th and later generations
+      for (size_t h = g; h < (g == 8 ? b.size() : std::min(b.size(), g + 1)); ++h) n += (double)b[h];
+      v.push_back(n);
+    }
+    t.add("particles_gen" + std::to_string(g + 1), v);
+  }
+  t.attrs["campaign"] = c.name;
+  std::error_code ec;
+  fs::create_directories(c.output + "/tables", ec);
+  t.write(c.output + "/tables/states");
 }
 
 // ------------------------------------------------------------------------------------ task assignment

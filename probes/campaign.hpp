@@ -25,11 +25,16 @@ namespace cp {
 // Preparation of a state that has no checkpoint yet: a generated specimen of `grains` confined by the campaign's
 // [confinement] (solver/specimen.hpp confine(), with the campaign's [material] and [solver]), then optionally a
 // radial path at eta = q/p to an I_G level or a mean stress (paper §5, Table 4), crushing with [crushing].
+// With `from`, the state is a later point of an earlier state's radial path (paper §5: the three I_G levels of
+// Table 4 lie on one path per eta): its path goes on from that state's checkpoint, and its grains, seed and eta are
+// that state's.
 struct StatePreparation {
   size_t grains = 300;
   uint64_t seed = 7;
   bool radial = false;   // a radial path follows the confinement
   RadialPathSpec path;   // keys eta, p_stop, ig_stop, dp_fraction
+  std::string from;      // name of the earlier state whose path this one continues ("" : from the confinement)
+  long from_index = -1;  // its index in Campaign::states (resolved by the file reader)
 };
 
 struct CampaignState {
@@ -98,8 +103,15 @@ void write_task_result(const std::string& path, const TaskResult& r);
 // nullopt when the file is missing, truncated, for another key or otherwise unparseable.
 std::optional<TaskResult> read_task_result(const std::string& path, const std::string& key);
 
-// Makes the missing checkpoints that have a preparation block (call on one rank only, before run).
-void prepare_states(const Campaign& c);
+// Makes the missing checkpoints that have a preparation block, with each prepared state's path table
+// (<output>/paths/<state>.csv: every increment from the confinement on, a continued path's rows after its
+// predecessor's) and grain size distribution (<output>/paths/gsd_<state>.csv). The states form chains (a state and
+// those continuing it); rank r of `ranks` prepares the chains r, r + ranks, ...: every rank calls it, and the
+// checkpoints do not depend on how many ranks made them.
+void prepare_states(const Campaign& c, int rank = 0, int ranks = 1);
+// The initial states as a table (paper Table 4): <output>/tables/states.csv with eta, I_G, p, q, |ds|, grains per
+// generation, events, porosity. Reads every state's checkpoint; call on one rank after prepare_states.
+void write_states_table(const Campaign& c);
 
 // ------------------------------------------------------------------------------------ task assignment
 // A priori relative cost of a task: the probes it runs, weighted by model (measured: a crushing reference probe

@@ -11,11 +11,16 @@ namespace cp {
 double ProbeResult::alpha_strain_rendulic() const { return Rendulic::of(dstrain).angle_deg(); }
 double ProbeResult::alpha_strain_xz() const { return angle_deg(dstrain[2], 0.5 * (dstrain[0] + dstrain[1])); }
 
-std::array<double, 3> probe_increment(const ProbeSpec& p, const State& s) {
+double probe_magnitude(const ProbeSpec& p, const State& s) {
   double mag = p.magnitude;
   if (p.magnitude_of == "p") mag *= s.mean_stress();
   else if (p.magnitude_of == "sigma1") mag *= std::max({s.stress[0], s.stress[1], s.stress[2]});
   else if (p.magnitude_of != "absolute") throw InputError("probe.magnitude_of must be absolute, p or sigma1");
+  return mag;
+}
+
+std::array<double, 3> probe_increment(const ProbeSpec& p, const State& s) {
+  const double mag = probe_magnitude(p, s);
   const double a = p.alpha_deg * kPi / 180.0;
   double dsx, dsz;
   if (p.convention == "rendulic") {

@@ -56,6 +56,8 @@ struct ProbeResult {
   std::vector<CrushEvent> crush_log;  // the breakage events of the probe, in order (Fig. 12); steps from its start
 };
 
+// |ds| of a probe from state s [Pa]: magnitude, times p or sigma_1 by magnitude_of (paper eq 8, Table 4).
+double probe_magnitude(const ProbeSpec& p, const State& s);
 std::array<double, 3> probe_increment(const ProbeSpec& p, const State& s);
 
 // Drives `sim` in place (its own hook, its own mode) along a straight stress path from `from` to `to`: servo

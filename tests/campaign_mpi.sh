@@ -57,8 +57,8 @@ mpirun -np 2 --oversubscribe "$bin" campaign "$dir/dynamic/c.toml" --threads 1 >
 mpirun -np 2 --oversubscribe "$bin" campaign "$dir/static/c.toml" --threads 1 --schedule static > "$dir/static.log" 2>&1 || { cat "$dir/static.log"; fail "static run"; }
 for run in dynamic static; do
   n=$(same "$dir/threads" "$dir/$run") || fail "$run: $n"
-  # 18 task files + 2 tables and the summary, 3 files each (csv, json, h5)
-  [ "$n" -eq 27 ] || fail "$run: expected 18 task files + 3 tables x 3 files, compared $n"
+  # 18 task files + 2 tables, the summary and the states table, 3 files each (csv, json, h5)
+  [ "$n" -eq 30 ] || fail "$run: expected 18 task files + 4 tables x 3 files, compared $n"
   for r in 0 1; do
     grep -Eq "^\[campaign rank $r\] [1-9][0-9]* task\(s\) computed" "$dir/$run.log" || { cat "$dir/$run.log"; fail "$run: rank $r computed nothing"; }
   done

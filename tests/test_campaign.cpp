@@ -126,6 +126,31 @@ ig_stop = 0.75
   bad_r("ig_stop = 0.75", "ig_stop = -1", "state[1].prepare.ig_stop");
   bad_r("ig_stop = 0.75", "igstop = 0.75", "state[1].prepare.igstop");
   bad_r("ig_stop = 0.75", "dp_fraction = 0.1", "state[1].prepare.eta");  // no stop criterion
+  // A state further along B's path (Table 4: three I_G levels on one path): B's grains, seed and eta.
+  std::string tc = tr.substr(0, tr.find("[probe]")) + R"([[state]]
+name = "C"
+checkpoint = "c.h5"
+[state.prepare]
+from = "B"
+ig_stop = 0.8
+)" + tr.substr(tr.find("[probe]"));
+  const Campaign cc = parse_campaign(tc, "/some/dir/k.toml");
+  ASSERT_EQ(cc.states.size(), 3u);
+  const StatePreparation& q = cc.states[2].preparation;
+  EXPECT_EQ(q.from, "B");
+  EXPECT_EQ(q.from_index, 1);
+  EXPECT_EQ(q.grains, 300u);
+  EXPECT_EQ(q.path.eta, 0.75);
+  EXPECT_TRUE(q.radial);
+  EXPECT_EQ(cc.states[0].preparation.from_index, -1);
+  auto bad_c = [&](const std::string& from, const std::string& to, const std::string& key) { rejects(tc, from, to, key); };
+  bad_c("from = \"B\"", "from = \"Z\"", "state[2].prepare.from");              // no such state
+  bad_c("from = \"B\"", "from = \"A\"", "state[2].prepare.from");              // A is read from a checkpoint: no path
+  bad_c("from = \"B\"", "from = \"C\"", "state[2].prepare.from");              // itself: not an earlier state
+  bad_c("ig_stop = 0.8", "ig_stop = 0.7", "state[2].prepare.ig_stop");          // not further along B's path
+  bad_c("ig_stop = 0.8\n[probe]", "ig_stop = 0.8\neta = 0.3\n[probe]", "state[2].prepare.eta");  // another path
+  bad_c("from = \"B\"\n", "from = \"B\"\ngrains = 500\n", "state[2].prepare.grains");  // B's grains
+  bad_c("from = \"B\"\nig_stop = 0.8\n", "from = \"B\"\n", "state[2].prepare.from");  // no stop of its own
 }
 
 TEST(Campaign, ResumesBitIdenticallyWithoutRecomputing) {

@@ -57,6 +57,13 @@ const std::vector<ColumnInfo>& column_dictionary() {
       {"s3", "Pa", false, "lateral (cell) stress, the mean of the two lateral walls"},
       {"q_over_p", "-", false, "stress ratio q / p"},
       {"phi_mob_deg", "deg", false, "mobilised friction angle asin((s1 - s3) / (s1 + s3))"},
+      // campaign paths/<state>.csv (radial paths, Fig. 16) and tables/states.csv (Table 4)
+      {"increment", "1", true, "radial path: increments of p done since the confinement (0: the confined state)"},
+      {"state_name", "-", false, "name of the campaign state ([[state]] name)", true},
+      {"eta_path", "-", false, "stress ratio q/p of the radial path that prepared the state (-1: a state read from a checkpoint)"},
+      {"dsigma", "Pa", false, "magnitude |ds| of the state's probes ([probe] magnitude and magnitude_of; paper Table 4)"},
+      {"particles_gen[1-9]", "1", true, "grains of that generation (1: never broken, 2: fragments of those, ...; 9: the 9th and later)"},
+      {"mass_lost_fraction", "-", false, "solid mass lost in splits since the specimen was made, as a fraction of its solid mass"},
       // history.csv: the macroscopic state at every stage check (solver/io/history.cpp)
       {"stage", "-", false, "name of the stage the row belongs to (compaction, hold, oedometer_to_A, ...)", true},
       {"coordination", "-", false, "coordination number 2 C / N (grain-grain contacts C per grain)"},
