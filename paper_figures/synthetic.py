@@ -28,7 +28,7 @@ def write_table(path, attrs, cols):
     with open(path, "w", encoding="utf-8") as f:
         f.write(",".join(cols) + "\n")
         for i in range(n):
-            f.write(",".join(f"{float(v[i]):.17g}" for v in cols.values()) + "\n")
+            f.write(",".join(v[i] if isinstance(v[i], str) else f"{float(v[i]):.17g}" for v in cols.values()) + "\n")
 
 
 def unit(deg):
@@ -191,7 +191,53 @@ def write_probe_outputs(out):
                     {"grading_index": f"{0.72 + lost:.3f}", "lost_mass_fraction": f"{lost}", "fractal_D": "2.5"}, gsd)
 
 
+def write_campaign_outputs(out):
+    """A prepared campaign's folder (probes/campaign.cpp prepare_states, write_states_table, campaign_summary):
+    camp/paths/<state>.csv of two radial paths (B0 continues A0's), camp/tables/states.csv and
+    campaign_summary.csv; and the tables of the methods and split campaigns at one state (lu_ref, lu_ep, pure;
+    ref under splits 57 and delete) at the directions of env/envelope.csv."""
+    states = []
+    for eta, names in ((0.0, ("A0", "B0")), (0.75, ("A075",))):
+        p = 1e6 * 1.05 ** np.arange(60)
+        ig = 0.72 + 0.1 / (1 + np.exp(-(np.log(p) - np.log(30e6)) * 2))
+        n = 10397 + (400 * (ig - 0.72) / 0.1 * 40).astype(int)
+        for k, name in enumerate(names):
+            stop = 35 + 15 * k
+            rows = {"stage": ["confined"] + ["radial"] * (stop - 1) + ["hold"], "increment": list(range(stop)) + [stop - 1],
+                    "p": list(p[:stop]) + [p[stop - 1]], "q": list(eta * p[:stop]) + [eta * p[stop - 1]],
+                    "grading_index": list(ig[:stop]) + [ig[stop - 1]], "particles": list(n[:stop]) + [n[stop - 1]]}
+            write_table(os.path.join(out, "camp", "paths", f"{name}.csv"), {"state": name, "eta": f"{eta:g}"}, rows)
+            states.append((name, eta, p[stop - 1], eta * p[stop - 1], ig[stop - 1], n[stop - 1]))
+    st = {"state_name": [x[0] for x in states], "eta_path": [x[1] for x in states], "q_over_p": [x[1] for x in states],
+          "grading_index": [x[4] for x in states], "p": [x[2] for x in states], "q": [x[3] for x in states],
+          "dsigma": [0.01 * x[2] * (1 + 2 * x[1] / 3) for x in states], "particles": [x[5] for x in states]}
+    write_table(os.path.join(out, "camp", "tables", "states.csv"), {"campaign": "synthetic"}, st)
+    summ = {"state": [], "study": [], "component": [], "flow_direction_deg": [], "flow_scatter_deg": [], "flow_probes_used": []}
+    for i, (_, eta, *_r) in enumerate(states):
+        for comp, deg in ((2, 122.0 + 10 * eta), (3, 105.0 + 8 * eta), (4, 112.0 + 9 * eta)):
+            for k, v in zip(summ, (i, 0, comp, deg, 0.5, 6 if comp != 3 or eta > 0 else 0)):
+                summ[k].append(v)
+    attrs = {f"state_{i}": f"{x[0]} (states/{x[0]}.h5)" for i, x in enumerate(states)}
+    write_table(os.path.join(out, "camp", "tables", "campaign_summary.csv"), attrs, summ)
+    cols, _, _ = toy_envelope()
+    m = {"alpha_sigma_deg": cols["alpha_sigma_deg"]}
+    pc = np.column_stack([cols["de_r_ref"] - cols["de_r_ep"], cols["de_z_ref"] - cols["de_z_ep"]])
+    pu = np.column_stack([cols["de_r_ep"] - cols["de_r_e"], cols["de_z_ep"] - cols["de_z_e"]])
+    for tag, res in (("lu_ref", pc + pu), ("lu_ep", pu)):
+        m[f"de_r_{tag}"], m[f"de_z_{tag}"] = cols["de_r_ref" if tag == "lu_ref" else "de_r_ep"], cols["de_z_ref" if tag == "lu_ref" else "de_z_ep"]
+        m[f"residual_r_{tag}"], m[f"residual_z_{tag}"] = 1.02 * res[:, 0], 0.98 * res[:, 1]
+        m[f"unload_events_{tag}"] = 0 * res[:, 0]
+    m["de_r_pure"], m["de_z_pure"], m["events_pure"] = 0.95 * pc[:, 0], 1.03 * pc[:, 1], cols["events_ref"]
+    write_table(os.path.join(out, "camp", "tables", "A__base.csv"), {"study": "base"}, m)
+    for split, f in (("57", 0.97), ("delete", 1.05)):
+        t = {"alpha_sigma_deg": cols["alpha_sigma_deg"], "de_r_ref": cols["de_r_ep"] + f * pc[:, 0],
+             "de_z_ref": cols["de_z_ep"] + f * pc[:, 1], "events_ref": cols["events_ref"],
+             "mass_lost_ref": (1e-4 if split == "57" else 4e-4) * cols["events_ref"]}
+        write_table(os.path.join(out, "camp", "tables", f"A__split{split}.csv"), {"study": f"split{split}"}, t)
+
+
 def main(out):
+    write_campaign_outputs(out)
     write_probe_outputs(out)
     write_envelope(out)
     write_oedometer(out)

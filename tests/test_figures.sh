@@ -32,6 +32,15 @@ export MPLBACKEND=Agg MPLCONFIGDIR="$T/mpl"
 "$PY" "$FIG/plot_damping.py" 0.05="$T/env/envelope.csv" 0.6="$T/env/envelope.csv" "$T/damping.png" --alpha 90; png "$T/damping.png"
 [ "$(wc -l < "$T/damping.csv")" = 3 ] || fail "plot_damping.py: its CSV should hold a header and 2 rows"
 "$PY" "$FIG/plot_gsd.py" "$T/mid/gsd_start.csv" "$T/mid/gsd_A.csv" "$T/mid/gsd_B.csv" "$T/gsd.png" --retained; png "$T/gsd.png"
+"$PY" "$FIG/plot_radial.py" "$T/camp" "$T/radial.png"; png "$T/radial.png"
+"$PY" "$FIG/plot_flow_summary.py" "$T/camp" "$T/flow22.png"; png "$T/flow22.png"
+[ "$(grep -c ',plastic crushing,' "$T/flow22.csv")" = 1 ] || fail "plot_flow_summary.py: components without probes must not be drawn"
+"$PY" "$FIG/plot_methods.py" "$T/env/envelope.csv" "$T/camp/tables/A__base.csv" "$T/methods"
+png "$T/methods/fig08_load_unload.png"; png "$T/methods/fig09_pure_crushing.png"
+"$PY" "$FIG/plot_split.py" "$T/env/envelope.csv" 57="$T/camp/tables/A__split57.csv" delete="$T/camp/tables/A__splitdelete.csv" "$T/split.png"
+png "$T/split.png"
+# Table 3 from the synthetic numbers: mass lost 4e-4 and 1e-4 x events (6 at most) for delete and 57
+grep -q '^delete,0.24,' "$T/split.csv" && grep -q '^57,0.06,' "$T/split.csv" || fail "plot_split.py table: $(cat "$T/split.csv")"
 /usr/bin/python3 -c "from PIL import Image; import sys; m = Image.open(sys.argv[1]).text; assert 'Source' in m, m" "$T/triaxial.png" \
   || fail "provenance missing from the PNG metadata"
 
