@@ -259,7 +259,16 @@ void prepare_states(const Campaign& c, int rank, int ranks) {
       SolverParams prm = c.solver;
       prm.threads = c.threads;
       sim = generated_specimen(spec, c.material, c.walls, prm);
-      const ConfinementResult cr = confine(sim, c.confinement);
+      // a line every 10 s or so: a large specimen takes minutes to pack
+      auto last = std::chrono::steady_clock::now();
+      const ConfinementResult cr = confine(sim, c.confinement, 2000, [&](const Simulation&, const State& m, const std::string& stage) {
+        const auto now = std::chrono::steady_clock::now();
+        if (std::chrono::duration<double>(now - last).count() < 10) return;
+        last = now;
+        fmt::print(stderr, "[campaign] state {}: {} step {}, stresses ({:.3g}, {:.3g}, {:.3g}) Pa, porosity {:.4f}, {:.0f} s\n", s.name,
+                   stage, m.step, m.stress[0], m.stress[1], m.stress[2], m.porosity,
+                   std::chrono::duration<double>(now - t0).count());
+      });
       fmt::print(stderr, "[campaign] state {}: confined to {:.4g} Pa ({} / {})\n", s.name, c.confinement.pressure, cr.compaction.reason,
                  cr.hold.reason);
       apply_fragment_mass_scaling(sim, c.crushing);
