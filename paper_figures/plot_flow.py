@@ -100,12 +100,12 @@ def main():
         am.set_title(f"{letters[i]}) {label}: norm ({fit_text})", fontsize=8, loc="left")
         mx = np.nanmax(mag) if np.any(np.isfinite(mag)) else 0.0
         sig = np.isfinite(mag) & (mag > SIGNIFICANT * mx) if mx > 0 else np.zeros(len(mag), bool)
-        ad.plot(alpha[sig], direction[sig], "ko", ms=4, label=f"probes with |.| > {SIGNIFICANT:.0%} of the largest")
+        ad.plot(alpha[sig], direction[sig], "D", color="tab:blue", ms=4, label=f"direction of probes with |.| > {SIGNIFICANT:.0%} of the largest")
         flow = fit[3] if fit is not None else np.nan
         if not np.isfinite(flow) and sig.any():  # magnitude-weighted mean direction, as crushprobe's summary
             flow = float(figlib.angle_deg(np.sum(z[sig]), np.sum(r[sig])))
         if np.isfinite(flow):
-            ad.axhline(flow, color="r", lw=1, label="mean flow direction")
+            ad.axhline(flow, color="tab:blue", ls="-.", lw=1, label="mean flow direction")
         for k, (angles, style, name) in enumerate(((figlib.DEVIATORIC_DEG, ":", "purely deviatoric"),
                                                    (figlib.VOLUMETRIC_DEG, "--", "purely volumetric"))):
             for j, v in enumerate(angles):
