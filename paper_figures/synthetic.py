@@ -212,10 +212,12 @@ def write_campaign_outputs(out):
           "grading_index": [x[4] for x in states], "p": [x[2] for x in states], "q": [x[3] for x in states],
           "dsigma": [0.01 * x[2] * (1 + 2 * x[1] / 3) for x in states], "particles": [x[5] for x in states]}
     write_table(os.path.join(out, "camp", "tables", "states.csv"), {"campaign": "synthetic"}, st)
-    summ = {"state": [], "study": [], "component": [], "flow_direction_deg": [], "flow_scatter_deg": [], "flow_probes_used": []}
+    summ = {"state": [], "study": [], "component": [], "fit_A": [], "fit_B": [], "flow_direction_deg": [], "flow_scatter_deg": [],
+            "flow_probes_used": []}
     for i, (_, eta, *_r) in enumerate(states):
         for comp, deg in ((2, 122.0 + 10 * eta), (3, 105.0 + 8 * eta), (4, 112.0 + 9 * eta)):
-            for k, v in zip(summ, (i, 0, comp, deg, 0.5, 6 if comp != 3 or eta > 0 else 0)):
+            amp = {2: 1e-5 * (1 + i) * eta + 1e-7, 3: 3e-5, 4: 3e-5 + 1e-5 * eta}[comp]  # uncrushable grows along a path
+            for k, v in zip(summ, (i, 0, comp, amp, -0.2 * amp, deg, 0.5, 6 if comp != 3 or eta > 0 else 0)):
                 summ[k].append(v)
     attrs = {f"state_{i}": f"{x[0]} (states/{x[0]}.h5)" for i, x in enumerate(states)}
     write_table(os.path.join(out, "camp", "tables", "campaign_summary.csv"), attrs, summ)

@@ -41,6 +41,11 @@ png "$T/methods/fig08_load_unload.png"; png "$T/methods/fig09_pure_crushing.png"
 png "$T/split.png"
 # Table 3 from the synthetic numbers: mass lost 4e-4 and 1e-4 x events (6 at most) for delete and 57
 grep -q '^delete,0.24,' "$T/split.csv" && grep -q '^57,0.06,' "$T/split.csv" || fail "plot_split.py table: $(cat "$T/split.csv")"
+# §5 checks on the synthetic campaign: built so that the eta = 0 uncrushable peaks do not grow (equal) and all else holds
+"$PY" "$FIG/check_section5.py" "$T/camp" > "$T/s5.md"
+grep -q '^4 of 5 checks hold' "$T/s5.md" && grep -q '^| 0 | 2 uncrushable magnitude grows with I_G | .* | no |$' "$T/s5.md" \
+  || fail "check_section5.py: $(cat "$T/s5.md")"
+echo "ok: check_section5.py"
 /usr/bin/python3 -c "from PIL import Image; import sys; m = Image.open(sys.argv[1]).text; assert 'Source' in m, m" "$T/triaxial.png" \
   || fail "provenance missing from the PNG metadata"
 

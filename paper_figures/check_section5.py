@@ -1,0 +1,91 @@
+#!/usr/bin/python3
+"""Paper §5 observations checked against a Table-4 campaign, with the numbers (issue 11):
+ 1. the flow direction of each plastic component does not depend on I_G (spread over the states of one eta);
+ 2. the plastic-uncrushable magnitude grows with I_G (at every eta);
+ 3. at eta = 0 all the plastic strain comes from crushing (share of the uncrushable component);
+ 4. the crushing flow is closer to the stress path's direction than the uncrushable flow (angle between the flow
+    (de_v, de_q) and the path (dp, dq) ~ (1, eta) in the triaxial plane).
+Magnitudes are the peaks of the truncated-cosine fits of campaign_summary.csv (fit_A + fit_B, the largest plastic
+strain over the probe directions); directions are its flow_direction_deg (Rendulic) of components 2
+(plastic-uncrushable), 3 (plastic-crushing), 4 (total plastic). States are grouped by eta_path of tables/states.csv
+and ordered by I_G. Prints a Markdown table and writes CAMPAIGN_OUTPUT/tables/section5_checks.csv.
+Usage: /usr/bin/python3 check_section5.py CAMPAIGN_OUTPUT [--study N]"""
+import argparse
+import math
+import os
+import sys
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import crushprobe_io  # noqa: E402
+import figlib  # noqa: E402
+
+
+def vq_deg(alpha_deg):
+    """Direction atan2(de_q, de_v) [deg] of a Rendulic strain direction (de_r = sqrt2 de_x = cos a, de_z = sin a)."""
+    a = math.radians(alpha_deg)
+    ex, ez = math.cos(a) / math.sqrt(2), math.sin(a)
+    return math.degrees(math.atan2(2.0 / 3.0 * (ez - ex), ez + 2 * ex))
+
+
+def spread(angles):
+    """Largest difference between the angles [deg] (all within half a turn of the first)."""
+    a0 = angles[0]
+    un = [a0 + ((x - a0 + 180) % 360 - 180) for x in angles]
+    return max(un) - min(un)
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("src")
+    ap.add_argument("--study", type=int, default=0)
+    a = ap.parse_args()
+    s, attrs = figlib.read_table(os.path.join(a.src, "tables", "campaign_summary.csv"))
+    st = crushprobe_io.read_table(os.path.join(a.src, "tables", "states.csv"))
+    index = {int(k[6:]): str(v).split(" (")[0] for k, v in attrs.items() if k.startswith("state_")}
+    comp = {}  # (state name, component) -> (flow deg, peak magnitude, probes used)
+    for r in range(len(s)):
+        if int(s["study"][r]) != a.study:
+            continue
+        name = index.get(int(s["state"][r]))
+        peak = float(s["fit_A"][r] + s["fit_B"][r]) if figlib.has(s, "fit_A", "fit_B") else float("nan")
+        comp[(name, int(s["component"][r]))] = (float(s["flow_direction_deg"][r]), max(peak, 0.0), int(s["flow_probes_used"][r]))
+    rows = []
+    print("| eta | check | states (by I_G) | numbers | holds |")
+    print("|---|---|---|---|---|")
+    for eta in sorted(set(st["eta_path"])):
+        g = st[st["eta_path"] == eta].sort_values("grading_index")
+        names = list(g["state_name"])
+        label = ", ".join(f"{n} ({ig:.3f})" for n, ig in zip(names, g["grading_index"]))
+        for c, cname in ((2, "uncrushable"), (3, "crushing")):
+            dirs = [comp[(n, c)][0] for n in names if (n, c) in comp and comp[(n, c)][2] > 0]
+            if len(dirs) >= 2:
+                sp = spread(dirs)
+                rows.append((eta, f"1 {cname} flow independent of I_G", label, f"directions {', '.join(f'{d:.1f}' for d in dirs)} deg; spread {sp:.1f} deg", sp <= 10))
+        mags = [comp[(n, 2)][1] for n in names if (n, 2) in comp]
+        if len(mags) >= 2:
+            grows = all(y > x for x, y in zip(mags, mags[1:]))
+            rows.append((eta, "2 uncrushable magnitude grows with I_G", label, "peaks " + ", ".join(f"{m:.3g}" for m in mags), grows))
+        if eta == 0:
+            for n in names:
+                pu, pc = comp.get((n, 2), (0, 0, 0))[1], comp.get((n, 3), (0, 0, 0))[1]
+                share = pu / (pu + pc) if pu + pc > 0 else float("nan")
+                rows.append((eta, "3 plastic strain all from crushing at eta = 0", n, f"uncrushable share of the peaks {share:.2f}", share <= 0.1))
+        path = math.degrees(math.atan2(eta, 1.0))
+        for n in names:
+            if (n, 2) in comp and (n, 3) in comp and comp[(n, 2)][2] > 0 and comp[(n, 3)][2] > 0:
+                du = abs((vq_deg(comp[(n, 2)][0]) - path + 180) % 360 - 180)
+                dc = abs((vq_deg(comp[(n, 3)][0]) - path + 180) % 360 - 180)
+                rows.append((eta, "4 crushing flow closer to the stress path", n, f"angle to the path: crushing {dc:.1f}, uncrushable {du:.1f} deg", dc < du))
+    for r in rows:
+        print(f"| {r[0]:g} | {r[1]} | {r[2]} | {r[3]} | {'yes' if r[4] else 'no'} |")
+    out = os.path.join(a.src, "tables", "section5_checks.csv")
+    with open(out, "w", encoding="utf-8") as f:
+        f.write("eta,check,states,numbers,holds\n")
+        for r in rows:
+            f.write(f"{r[0]:g},\"{r[1]}\",\"{r[2]}\",\"{r[3]}\",{int(r[4])}\n")
+    n_yes = sum(r[4] for r in rows)
+    print(f"\n{n_yes} of {len(rows)} checks hold; written to {out}")
+
+
+if __name__ == "__main__":
+    main()
