@@ -6,7 +6,7 @@ Reads crushprobe's oedometer_path.csv (columns sz, sx, sy [Pa], porosity, events
 Points A, B, C: the targets of --points (MPa), else the [oedometer] points of the job config embedded in the
 point_*.h5 checkpoints beside the table; each is marked where its hold ends on the path.
 Usage: /usr/bin/python3 plot_oedometer.py oedo_mid/oedometer_path.csv [more.csv ...] -o oedometer.png
-       [--void-ratio] [--paper] [--points 31.5,50,31.5]"""
+       [--void-ratio] [--paper] [--points 31.5,50,31.5] [--label NAME ...]"""
 import argparse
 import glob
 import os
@@ -68,16 +68,17 @@ def main():
                          "the convention compared with Table 2: verification/calibration/README.md)")
     ap.add_argument("--paper", action="store_true", help="overlay the paper's Table 2 states")
     ap.add_argument("--points", help="comma-separated sigma_z targets [MPa] of the points A, B, C, ...")
+    ap.add_argument("--label", action="append", help="legend entry of each table in turn (default: its folder name)")
     a = ap.parse_args()
     fig, ax = plt.subplots(1, 2, figsize=(11, 4.8))
     yname = "void ratio e" if a.void_ratio else "porosity n"
     col = "porosity"
     ymap = (lambda n: n / (1 - n)) if a.void_ratio else (lambda n: n)
     smax = 0.0
-    for path in a.tables:
+    for k_table, path in enumerate(a.tables):
         d, attrs = figlib.read_table(path)
         folder = os.path.dirname(os.path.abspath(path))
-        label = os.path.basename(folder)
+        label = a.label[k_table] if a.label and k_table < len(a.label) else os.path.basename(folder)
         ok = np.isfinite(d["sz"]) & (d["sz"] > 0)
         d = d[ok]
         col = "porosity" if a.retained or not figlib.has(d, "porosity_mc") else "porosity_mc"
