@@ -242,7 +242,15 @@ void prepare_states(const Campaign& c, int rank, int ranks) {
     if (q.radial && c.crushing.enabled) crush.emplace(c.crushing.params);
     RadialRows rows;
     Simulation sim;
-    if (q.from_index >= 0) {  // the path goes on from the earlier state (prepared before it: the same chain)
+    const std::string partial = s.checkpoint + ".partial.h5";
+    if (q.radial && fs::exists(partial)) {  // a killed preparation: its path goes on from the last increment written
+      read_checkpoint(sim, partial);
+      sim.init();
+      sim.set_threads(c.threads);
+      if (crush) crush->restore(read_checkpoint_extra(partial, "crushing"));
+      rows.restore(read_checkpoint_extra(partial, "radial_path"), partial);
+      fmt::print(stderr, "[campaign] state {}: goes on from {} (increment {})\n", s.name, partial, rows.rows.back()[0]);
+    } else if (q.from_index >= 0) {  // the path goes on from the earlier state (prepared before it: the same chain)
       const std::string& from = c.states[(size_t)q.from_index].checkpoint;
       if (!fs::exists(from)) throw InputError(c.source + ": state '" + s.name + "': the state it continues has no checkpoint " + from);
       read_checkpoint(sim, from);
@@ -279,8 +287,20 @@ void prepare_states(const Campaign& c, int rank, int ranks) {
     if (q.radial) {
       if (crush) sim.hook = &*crush;
       const double inc0 = rows.rows.empty() ? 0 : rows.rows.back()[0];
+      auto last_partial = std::chrono::steady_clock::now();
       const RadialPathResult rr = run_radial_path(sim, crush ? &*crush : nullptr, q.path, c.crushing.grading, [&](const RadialPathResult& r) {
         rows.add(sim, crush ? &*crush : nullptr, c.crushing.grading, inc0 + (double)r.increments, 1);
+        // An increment's end is a point the path can go on from: the next increment starts from the state alone.
+        const auto now = std::chrono::steady_clock::now();
+        if (std::chrono::duration<double>(now - last_partial).count() >= c.prepare_checkpoint_s) {
+          std::vector<CheckpointArray> part;
+          if (crush) part.push_back(CrushModel::saved_array(crush->save()));
+          part.push_back(rows.saved());
+          std::error_code e2;
+          fs::create_directories(fs::path(partial).parent_path(), e2);
+          write_checkpoint(sim, partial, {{"command", "campaign " + c.source + ": prepare state " + s.name + " (partial)"}, {"settings", c.settings}}, part);
+          last_partial = now;
+        }
         fmt::print(stderr, "[campaign] state {}: increment {}, p {:.4g} Pa, q/p {:.3f}, I_G {:.4f}, {} grains, {:.0f} s\n", s.name,
                    inc0 + (double)r.increments, r.p, r.p > 0 ? r.q / r.p : 0.0, r.grading_index, sim.p.size(),
                    std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
@@ -301,6 +321,7 @@ void prepare_states(const Campaign& c, int rank, int ranks) {
     }
     write_checkpoint(sim, s.checkpoint, {{"command", "campaign " + c.source + ": prepare state " + s.name}, {"settings", c.settings}},
                      extra);
+    fs::remove(partial, ec);
     fmt::print(stderr, "[campaign{}] prepared state {} -> {} ({:.0f} s)\n", ranks > 1 ? fmt::format(" rank {}", rank) : "", s.name, s.checkpoint,
                std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
   }

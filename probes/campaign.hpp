@@ -71,6 +71,9 @@ struct Campaign {
   std::string name = "campaign";
   std::string output;       // absolute
   int threads = 1;
+  // A state's preparation writes <checkpoint>.partial.h5 at the first increment of its radial path this many seconds
+  // after the last one (0: after every increment); a campaign run again goes on from it instead of from the start.
+  double prepare_checkpoint_s = 600;
   std::vector<CampaignState> states;
   std::vector<CampaignStudy> studies;
   ProbeSpec probe;

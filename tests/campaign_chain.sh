@@ -19,6 +19,7 @@ campaign() {
 [campaign]
 name = "chain_check"
 output = "out"
+prepare_checkpoint_s = 0
 [[state]]
 name = "P1"
 checkpoint = "P1.h5"
@@ -92,6 +93,29 @@ rm "$dir/one/P2.h5" "$out"/paths/P2.*
 "$bin" campaign "$dir/one/c.toml" --threads 1 > "$dir/again.log" 2>&1 || { cat "$dir/again.log"; fail "rerun"; }
 grep -q "prepared state P1" "$dir/again.log" && fail "P1 prepared again"
 cmp "$dir/one/P2.h5" "$dir/P2.ref.h5" || fail "P2 prepared again differs"
+
+# Killed (SIGKILL) while preparing, at the first partial checkpoint of a path, and run again: the preparation goes on
+# from <checkpoint>.partial.h5 and every checkpoint and table ends with the bytes of the uninterrupted run.
+mv "$dir/one" "$dir/ref"
+campaign "$dir/one"
+"$bin" campaign "$dir/one/c.toml" --threads 1 > "$dir/kill.log" 2>&1 &
+pid=$!
+for _ in $(seq 2000); do
+  ls "$dir"/one/*.partial.h5 > /dev/null 2>&1 && break
+  sleep 0.01
+done
+kill -KILL "$pid" 2> /dev/null || true
+wait "$pid" 2> /dev/null || true
+ls "$dir"/one/*.partial.h5 > /dev/null 2>&1 || fail "no partial checkpoint before the kill"
+[ -e "$dir/one/P2.h5" ] && fail "killed too late: P2 was finished"
+"$bin" campaign "$dir/one/c.toml" --threads 1 > "$dir/resumed.log" 2>&1 || { cat "$dir/resumed.log"; fail "resumed run"; }
+grep -q "goes on from .*partial.h5 (increment [1-9]" "$dir/resumed.log" || { cat "$dir/resumed.log"; fail "did not go on from the partial checkpoint"; }
+ls "$dir"/one/*.partial.h5 > /dev/null 2>&1 && fail "partial checkpoints left after the states were made"
+for f in "$dir"/ref/*.h5 "$dir"/ref/out/paths/* "$dir"/ref/out/tables/* "$dir"/ref/out/results/*; do
+  cmp -s "$f" "$dir/one/${f#$dir/ref/}" || fail "killed and resumed: differs: ${f#$dir/}"
+done
+rm -rf "$dir/one"
+mv "$dir/ref" "$dir/one"
 
 command -v mpirun >/dev/null || { echo "mpirun not found: skipped"; exit 77; }
 ldd "$bin" | grep -q libmpi || { echo "$bin built without MPI: skipped"; exit 77; }
