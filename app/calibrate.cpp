@@ -17,6 +17,7 @@
 #include <mutex>
 
 #include "app/jobs.hpp"
+#include "app/output_folder.hpp"
 #include "probes/calibration.hpp"
 #include "probes/paths.hpp"
 #include "solver/crushing/crushing.hpp"
@@ -87,7 +88,7 @@ int run_calibrate(const JobConfig& c0) {
     base = generated_specimen(c0);
     const StageResult r = compact(base, c0.confinement, c0.stage_check_interval());
     fmt::print(stderr, "calibrate: compaction {} after {} steps\n", r.reason, r.steps);
-    write_checkpoint(base, compacted, {{"config", c0.raw}, {"command", "calibrate " + c0.source + ": compacted specimen"}});
+    write_checkpoint(base, compacted, {{"config", c0.raw}, {"command", command_line()}, {"prepared", "calibrate " + c0.source + ": compacted specimen"}});
   }
   base.prm.threads = 1;
   std::mutex out_mu;
@@ -105,7 +106,10 @@ int run_calibrate(const JobConfig& c0) {
     const std::string dir = c0.output + fmt::format("/trial_{:02d}", index);
     fs::create_directories(dir);
     ResultsTable path;
-    const auto pts = run_oedometer(sim, &crush, c.oedo, c.crushing.grading, dir, {{"job_source", c.source}, {"config", c.raw}}, &path);
+    const auto pts = run_oedometer(sim, &crush, c.oedo, c.crushing.grading, dir,
+                                   {{"job_source", c.source}, {"config", c.raw}, {"command", command_line()},
+                                    {"prepared", fmt::format("calibrate {}: trial {}", c.source, index)}},
+                                   &path);
     path.write(dir + "/oedometer_path");
     std::map<std::string, double> out = table2_outputs(pts);
     {

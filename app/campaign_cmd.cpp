@@ -105,6 +105,7 @@ int run_campaign_command(const std::string& file, int threads, long max_tasks, b
     if (schedule != "dynamic" && schedule != "static")
       throw InputError("--schedule: must be dynamic or static (got '" + schedule + "')");
     c = load_campaign(file, &warnings);
+    c.command = command_line();  // recorded in the checkpoints of prepared states
   }));
   if (rc) return finish(rc);
   if (rank == 0)

@@ -32,8 +32,8 @@ Section<JobConfig> job_section() {
        field(&JobConfig::checkpoint)},
       {"progress_interval", "steps", ge(1), "steps between history rows", field(&JobConfig::progress_interval)},
       {"checkpoint_interval", "steps", capped(ge(0), 1e12),
-       "steps between checkpoints of the running state along the path (checkpoint.h5, written atomically; a job.checkpoint "
-       "for a new job; run --resume restarts from the last finished phase or probe; 0: none)",
+       "steps between checkpoints of the running state along the path (checkpoint.h5, written atomically: run --resume "
+       "continues a leg or hold from the last one, bit-identically; also a job.checkpoint for a new job; 0: none)",
        field(&JobConfig::checkpoint_interval)},
   };
   s.check = [](JobConfig& c, Document& d, const std::string&) {
@@ -92,7 +92,7 @@ Section<JobConfig> triaxial_section() {
   return s;
 }
 
-const Range* job_key_range(const std::string& key);
+const Row<JobConfig>* job_key_row(const std::string& key);
 
 Section<CalibParameter> parameter_section() {
   Section<CalibParameter> s{"parameters", "one calibrated parameter"};
@@ -110,10 +110,11 @@ Section<CalibParameter> parameter_section() {
     if (p.log && !(p.lo > 0)) d.fail(path + ".lo", "a log-scaled parameter needs lo > 0");
     if (!(p.lo >= 0)) d.fail(path + ".lo", "must be >= 0");
     // The search box lies within the range of the key it sets: every trial is a job the job file would accept.
-    const Range* r = job_key_range(p.key);
+    const Row<JobConfig>* row = job_key_row(p.key);
     for (const auto& [k, v] : {std::pair<const char*, double>{".lo", p.lo}, {".hi", p.hi}})
-      if (r && !r->contains(v))
-        d.fail(path + k, "must be " + r->violated_by(v) + ", the range of " + p.key + " (got " + format_number(v) + ")");
+      if (row && !row->range.contains(v))
+        d.fail(path + k, "must be " + row->range.violated_by(v) + ", the range of " + p.key + " (got " + format_number(v) + ")");
+    if (row) p.unit = row->unit.empty() ? "-" : row->unit, p.description = row->doc;  // the trial log's column metadata
   };
   return s;
 }
@@ -205,12 +206,12 @@ const char* kDefaultHeader = R"(# crushprobe default job: the paper's point A (Â
 const FileKind<JobConfig>& job_file_kind();
 
 namespace {
-// The range of a job-file key ("material.G"); nullptr when there is no such key.
-const Range* job_key_range(const std::string& key) {
+// The schema row of a job-file key ("material.G": range, unit, doc); nullptr when there is no such key.
+const Row<JobConfig>* job_key_row(const std::string& key) {
   const size_t dot = key.find('.');
   for (const Section<JobConfig>& s : job_file_kind().sections)
     if (s.name == key.substr(0, dot))
-      if (const Row<JobConfig>* r = find_row(s, key.substr(dot + 1))) return &r->range;
+      if (const Row<JobConfig>* r = find_row(s, key.substr(dot + 1))) return r;
   return nullptr;
 }
 }  // namespace

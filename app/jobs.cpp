@@ -224,6 +224,78 @@ std::string handover_of(const std::string& checkpoint) {
   return prov.count("state_handover") ? prov.at("state_handover") : "";
 }
 
+// A periodic checkpoint of a running oedometric path (issue 15: job.checkpoint_interval, run --resume). The state is
+// checkpoint.h5 itself; its /extra arrays, written with it (one atomic file), hold everything else the path's
+// continuation depends on: "resume_run" (format version, step, the history's row count), the path's record
+// (OedometerResume::arrays: point, stage, stage progress, leg result, path table), "crushing" and "resume_events"
+// (the crushing model's counters and events so far) and, with [output] frames, "resume_frames" (the series so far).
+// Random draws are functions of (seed, stream, id) and fragment ids come from the state's next_id: no stream
+// position to keep.
+constexpr int kRunCheckpointVersion = 1;
+struct PathCheckpoint {
+  std::string file;
+  uint64_t step = 0;
+  size_t history_rows = 0;
+  OedometerResume path;
+  std::vector<CrushEvent> events;
+  FrameWriter::State frames;
+  std::vector<CheckpointArray> arrays(const OedometerResume& r, const CrushModel* crush, bool with_frames) const {
+    CheckpointArray run;
+    run.name = "resume_run";
+    run.description = "a periodic checkpoint of a running path: crushprobe run --resume continues from it";
+    run.labels = {"format_version", "step", "history_rows"};
+    run.units = {"1", "1", "1"};
+    run.values = {(double)kRunCheckpointVersion, (double)step, (double)history_rows};
+    std::vector<CheckpointArray> a = {run};
+    for (CheckpointArray& x : r.arrays()) a.push_back(std::move(x));
+    if (crush) {
+      a.push_back(CrushModel::saved_array(crush->save()));
+      a.push_back(crush_events_array("resume_events", crush->events()));
+    }
+    if (with_frames) {
+      CheckpointArray f;
+      f.name = "resume_frames";
+      f.description = "the frame series so far (solver/io/frames.hpp FrameWriter::State::values)";
+      f.values = frames.values();
+      a.push_back(std::move(f));
+    }
+    return a;
+  }
+};
+
+// The job's checkpoint.h5 when a resume from `phase` should continue from it: written by this run (same job text
+// and command), and inside the leg or hold that follows the phase's point (an older one, before the phase, is
+// passed over). Malformed records are refused naming the file (InputError).
+bool path_checkpoint_of(const JobConfig& c, const std::string& phase, PathCheckpoint& out) {
+  const std::string file = c.output + "/checkpoint.h5";
+  if (!std::filesystem::exists(file) || !has_checkpoint_extra(file, "resume_run")) return false;
+  const auto prov = read_checkpoint_provenance(file);
+  auto same = [&](const char* k, const std::string& v) { return prov.count(k) && prov.at(k) == v; };
+  if (!same("config", c.raw) || !same("command", c.command)) {
+    fmt::print(stderr, "[resume] {} is of another run (job text or command differ): not resumed from\n", file);
+    return false;
+  }
+  const std::vector<double> run = read_checkpoint_extra(file, "resume_run");
+  if (run.size() != 3 || run[0] != kRunCheckpointVersion)
+    throw InputError(file + ": cannot resume: extra/resume_run: not format version " + std::to_string(kRunCheckpointVersion));
+  PathCheckpoint k;
+  k.file = file;
+  k.step = (uint64_t)run[1];
+  k.history_rows = (size_t)run[2];
+  if (!k.path.read_arrays(file) || k.path.in_stage == 0) return false;
+  size_t phase_next = 0;
+  if (phase != "prepared") {
+    OedometerResume at_point;
+    at_point.load(c.output + "/resume/oedometer.txt");
+    phase_next = at_point.next_point;
+  }
+  if (k.path.next_point != phase_next) return false;  // a checkpoint before the phase's point
+  if (has_checkpoint_extra(file, "resume_events")) k.events = crush_events_of_array(read_checkpoint_extra(file, "resume_events"), file);
+  if (has_checkpoint_extra(file, "resume_frames")) k.frames = FrameWriter::State::from_values(read_checkpoint_extra(file, "resume_frames"), file);
+  out = std::move(k);
+  return true;
+}
+
 int run_job_phases(const JobConfig& c, Simulation& sim, HistoryWriter& hist, std::string& handover, const std::string& phase,
                    double t0);
 }  // namespace
@@ -336,19 +408,26 @@ int run_job_phases(const JobConfig& c, Simulation& sim, HistoryWriter& hist, std
   size_t phase_rows = SIZE_MAX;
   read_phase(c.output, &phase_rows);
   const std::string point_file = from_point ? c.output + "/" + phase + ".h5" : "";
-  auto resume_from = [&](const std::string& file) {
+  // A periodic checkpoint inside the leg or hold after the phase's point continues the path from there.
+  PathCheckpoint ck;
+  const bool from_checkpoint = (from_point || phase == "prepared") && path_checkpoint_of(c, phase, ck);
+  auto resume_from = [&](const std::string& file, size_t rows) {
     read_checkpoint(sim, file);
     sim.init();
     handover = handover_of(file);
     hist.load_csv();
-    hist.keep_first(phase_rows);
+    if (hist.rows().size() < rows && rows != SIZE_MAX)
+      throw InputError(fmt::format("{}: cannot resume: {} rows, the resumed state needs {}", hist.csv_path(), hist.rows().size(), rows));
+    hist.keep_first(rows);
   };
   if (from_initial) {
-    resume_from(initial_state_path(c));
+    resume_from(initial_state_path(c), phase_rows);
+  } else if (from_checkpoint) {
+    resume_from(ck.file, ck.history_rows);
   } else if (from_point) {
-    resume_from(point_file);
+    resume_from(point_file, phase_rows);
   } else if (phase == "prepared") {
-    resume_from(c.output + "/resume/prepared.h5");
+    resume_from(c.output + "/resume/prepared.h5", phase_rows);
   } else {
     if (c.checkpoint.empty()) sim = prepare_specimen(c, &hist, &handover);
     if (c.kind != "prepare") {
@@ -363,7 +442,7 @@ int run_job_phases(const JobConfig& c, Simulation& sim, HistoryWriter& hist, std
   std::unique_ptr<CrushModel> crush;
   if (c.crushing.enabled) {
     crush = std::make_unique<CrushModel>(c.crushing.params);
-    const std::string from = from_initial ? initial_state_path(c) : from_point ? point_file : c.checkpoint;
+    const std::string from = from_initial ? initial_state_path(c) : from_checkpoint ? ck.file : from_point ? point_file : c.checkpoint;
     if (!from.empty()) {
       try {
         crush->restore(read_checkpoint_extra(from, "crushing"));
@@ -371,7 +450,8 @@ int run_job_phases(const JobConfig& c, Simulation& sim, HistoryWriter& hist, std
         // a checkpoint of an uncrushed specimen: counters start at zero
       }
     }
-    if (from_point) crush->set_events(load_crush_events(c.output + "/resume/events.txt"));
+    if (from_checkpoint) crush->set_events(ck.events);
+    else if (from_point) crush->set_events(load_crush_events(c.output + "/resume/events.txt"));
     sim.hook = crush.get();
   }
   auto summary = [&](const Simulation& s_) {
@@ -401,17 +481,8 @@ int run_job_phases(const JobConfig& c, Simulation& sim, HistoryWriter& hist, std
     }
     Progress pg;
     pg.begin("oedometer", o.max_steps);
-    std::unique_ptr<FrameWriter> frames;
-    if (c.out.frames().any()) {
-      fs::create_directories(c.output + "/frames");
-      frames = std::make_unique<FrameWriter>(c.output + "/frames", "path", c.out.frames());
-      frames->attach(sim);
-      frames->snapshot(sim);
-    }
-    ResultsTable path;
-    std::vector<OedometerPoint> pts;
-    uint64_t last_checkpoint = sim.step_count;
-    // Resume after a finished point: the path's record, and the rows printed for the points already passed.
+    // Resume after a finished point: the path's record, and the rows printed for the points already passed; from a
+    // periodic checkpoint, its record of the point in progress on top.
     OedometerResume rs;
     if (from_point) {
       rs.load(c.output + "/resume/oedometer.txt");
@@ -422,24 +493,54 @@ int run_job_phases(const JobConfig& c, Simulation& sim, HistoryWriter& hist, std
       }
       fmt::print(stderr, "[resume] the path goes on after point {} ({} history rows kept)\n", rs.done.back().name, hist.rows().size());
     }
-    rs.on_point = [&](const OedometerResume& r) {  // a resume phase after every point
+    if (from_checkpoint) {
+      const std::vector<OedometerPoint> done = rs.done;
+      rs = ck.path;
+      rs.done = done;
+      fmt::print(stderr, "[resume] from checkpoint.h5 at step {}: {} {}, step {} of it ({} history rows kept)\n", sim.step_count,
+                 rs.in_stage == 1 ? "leg to" : "hold at", o.names[rs.next_point], rs.stage.steps, hist.rows().size());
+    }
+    // The frame series goes on where the resumed state was (frames written after it by the killed run are dropped).
+    std::unique_ptr<FrameWriter> frames;
+    if (c.out.frames().any()) {
+      fs::create_directories(c.output + "/frames");
+      frames = std::make_unique<FrameWriter>(c.output + "/frames", "path", c.out.frames());
+      frames->attach(sim);
+      const std::string kept = c.output + "/resume/frames.txt";
+      if (from_checkpoint) frames->restore(ck.frames);
+      else if (from_point && fs::exists(kept)) frames->restore(FrameWriter::State::load(kept));
+      else if (from_point) fmt::print(stderr, "[resume] no record of the frame series (resume/frames.txt): the series restart here\n");
+      else frames->snapshot(sim);
+    }
+    ResultsTable path;
+    std::vector<OedometerPoint> pts;
+    // Periodic checkpoints at the first check past each multiple of the interval: the same steps in a resumed run.
+    uint64_t last_checkpoint = (from_point || from_checkpoint) && rs.last_checkpoint ? rs.last_checkpoint : sim.step_count;
+    rs.on_point = [&](OedometerResume& r) {  // a resume phase after every point
       if (crush) save_crush_events(c.output + "/resume/events.txt", crush->events());
+      if (frames) frames->state().save(c.output + "/resume/frames.txt");
+      r.last_checkpoint = last_checkpoint;
       r.save(c.output + "/resume/oedometer.txt");
       hist.write();
       write_phase(c.output, "point_" + r.done.back().name, hist.rows().size());
+    };
+    rs.on_check = [&](OedometerResume& r) {  // inside a leg or hold: the state and everything its continuation needs
+      if (c.checkpoint_interval == 0 || sim.step_count / c.checkpoint_interval <= last_checkpoint / c.checkpoint_interval) return;
+      last_checkpoint = r.last_checkpoint = sim.step_count;
+      hist.write();  // at least the rows the checkpoint counts (a resumed run keeps that many)
+      PathCheckpoint k;
+      k.step = sim.step_count;
+      k.history_rows = hist.rows().size();
+      if (frames) k.frames = frames->state();
+      write_checkpoint(sim, c.output + "/checkpoint.h5", provenance(c, handover), k.arrays(r, crush.get(), frames != nullptr));
+      fmt::print(stderr, "[checkpoint] step {}: {} {}, step {} of it: {}/checkpoint.h5\n", sim.step_count, r.in_stage == 1 ? "leg to" : "hold at",
+                 o.names[r.next_point], r.stage.steps, c.output);
     };
     try {
       pts = run_oedometer(sim, crush.get(), o, c.crushing.grading, c.output, provenance(c, handover), &path,
                           [&](const Simulation& s, const State& m) {
                             pg.report(s, m, 0);
                             hist.add("oedometer", m);
-                            // at the first check past each multiple of the interval: the same steps in a resumed run
-                            if (c.checkpoint_interval > 0 && s.step_count / c.checkpoint_interval > last_checkpoint / c.checkpoint_interval) {
-                              std::vector<CheckpointArray> extra;
-                              if (crush) extra.push_back(CrushModel::saved_array(crush->save()));
-                              write_checkpoint(s, c.output + "/checkpoint.h5", provenance(c, handover), extra);
-                              last_checkpoint = s.step_count;
-                            }
                           },
                           c.kind == "oedometer" || c.kind == "envelope" ? &rs : nullptr);
     } catch (const Interrupted& e) {  // the state at the signal, for inspection or as a job.checkpoint (issue 15)

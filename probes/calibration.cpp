@@ -1,4 +1,5 @@
 #include "probes/calibration.hpp"
+#include "solver/io/results_table.hpp"
 
 #include <fmt/core.h>
 #include <gsl/gsl_multifit.h>
@@ -366,22 +367,34 @@ void write_calibration_log(const CalibrationSpec& s, const std::vector<CalibTria
   std::set<std::string> outs;
   for (const auto& t : trials)
     for (const auto& [k, v] : t.outputs) outs.insert(k);
-  std::string csv = "index";
-  for (const auto& p : s.params) csv += "," + p.key;
-  csv += ",loss,met,wall_s";
-  for (const auto& k : outs) csv += "," + k;
-  csv += "\n";
-  for (const auto& t : trials) {
-    csv += std::to_string(t.index);
-    for (double v : t.params) csv += fmt::format(",{:.17g}", v);
-    csv += fmt::format(",{:.17g},{},{:.1f}", t.loss, t.met ? 1 : 0, t.wall_s);
-    for (const auto& k : outs) {
-      const auto it = t.outputs.find(k);
-      csv += it == t.outputs.end() ? std::string(",nan") : fmt::format(",{:.17g}", it->second);
-    }
-    csv += "\n";
+  ResultsTable tab;
+  std::vector<double> col;
+  auto column = [&](const std::string& name, auto value) {
+    col.clear();
+    for (const CalibTrial& t : trials) col.push_back(value(t));
+    tab.add(name, col);
+  };
+  column("index", [](const CalibTrial& t) { return (double)t.index; });
+  for (size_t i = 0; i < s.params.size(); ++i) {
+    const CalibParameter& p = s.params[i];
+    tab.meaning[p.key] = {p.unit.empty() ? "-" : p.unit,
+                          "calibrated parameter: the trial's value of job key " + p.key + (p.description.empty() ? "" : " (" + p.description + ")")};
+    column(p.key, [i](const CalibTrial& t) { return t.params[i]; });
   }
-  io::write_text_atomic(path, csv, "calibration log");
+  column("loss", [](const CalibTrial& t) { return t.loss; });
+  column("met", [](const CalibTrial& t) { return t.met ? 1.0 : 0.0; });
+  column("wall_s", [](const CalibTrial& t) { return t.wall_s; });
+  for (const std::string& k : outs)  // NaN: the trial did not reach that point
+    column(k, [&k](const CalibTrial& t) {
+      const auto it = t.outputs.find(k);
+      return it == t.outputs.end() ? std::nan("") : it->second;
+    });
+  std::string keys;
+  for (const auto& p : s.params) keys += (keys.empty() ? "" : " ") + p.key;
+  tab.attrs["parameters"] = keys;
+  tab.attrs["trials"] = std::to_string(trials.size());
+  const std::string stem = path.size() > 4 && path.compare(path.size() - 4, 4, ".csv") == 0 ? path.substr(0, path.size() - 4) : path;
+  tab.write(stem);
 }
 
 std::vector<CalibTrial> read_calibration_log(const CalibrationSpec& s, const std::string& path) {

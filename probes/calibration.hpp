@@ -24,6 +24,8 @@ struct CalibParameter {
   std::string key;        // e.g. "crushing.sigma_lim0"
   double lo = 0, hi = 1;  // box
   bool log = false;       // normalised in ln(value)
+  // The key's unit and meaning (the job file's schema: app/job_file.cpp), for the trial log's column metadata.
+  std::string unit = "-", description;
   double to_value(double u) const;  // u in [0, 1] -> value
   double to_unit(double v) const;
 };
@@ -83,7 +85,9 @@ struct ResponseSurface {
 CalibrationResult run_calibration(const CalibrationSpec& spec, const CalibRunner& run,
                                   const std::function<void(const std::string&)>& log = {});
 
-// Trial log I/O (CSV: index, parameters by key, loss, met, wall_s, then every output by name).
+// Trial log I/O: a results table (solver/io/results_table.hpp: <stem>.csv, .json, .h5; `path` is the CSV) with the
+// columns index, the parameters by key (their units from CalibParameter), loss, met, wall_s, then every output by
+// name (docs/outputs.md); the CSV is what a rerun reads back.
 void write_calibration_log(const CalibrationSpec& s, const std::vector<CalibTrial>& trials, const std::string& path);
 std::vector<CalibTrial> read_calibration_log(const CalibrationSpec& s, const std::string& path);  // missing: empty
 

@@ -198,7 +198,8 @@ void prepare_states(const Campaign& c) {
     }
     std::error_code ec;
     fs::create_directories(fs::path(s.checkpoint).parent_path(), ec);
-    write_checkpoint(sim, s.checkpoint, {{"command", "campaign " + c.source + ": prepare state " + s.name}, {"settings", c.settings}},
+    const std::string what = "campaign " + c.source + ": prepared state " + s.name;
+    write_checkpoint(sim, s.checkpoint, {{"command", c.command.empty() ? what : c.command}, {"prepared", what}, {"settings", c.settings}},
                      extra);
     fmt::print(stderr, "[campaign] prepared state {} -> {}\n", s.name, s.checkpoint);
   }

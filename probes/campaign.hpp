@@ -63,6 +63,7 @@ struct CampaignTask {
 // A campaign as data (app/campaign_file.cpp reads it from a campaign file).
 struct Campaign {
   std::string source;       // the campaign file
+  std::string command;      // the command line that runs it, recorded in the checkpoints of prepared states
   std::string name = "campaign";
   std::string output;       // absolute
   int threads = 1;

@@ -127,7 +127,7 @@ std::vector<OedometerPoint> run_oedometer(Simulation& sim, CrushModel* crush, co
     col[5].push_back(grading_index(s, lost, gp)), col[6].push_back((double)m.particles), col[7].push_back(m.strain[2]);
     col[8].push_back(porosity_mass_conserving(s, m.porosity, lost));
   };
-  if (rs.next_point == 0) {  // the path's start (a resumed path keeps its strain reference, from the checkpoint)
+  if (rs.next_point == 0 && rs.in_stage == 0) {  // the path's start (a resumed path keeps its strain reference, from the checkpoint)
     sim.reset_reference_lengths();
     write_gsd(sim, crush ? crush->mass_lost() : 0.0, gp, out + "/gsd_start");
     rs.start_particles = sim.p.size();
@@ -138,8 +138,16 @@ std::vector<OedometerPoint> run_oedometer(Simulation& sim, CrushModel* crush, co
     const double target = o.points[k];
     // Leg: strain-controlled z at the path rate until sz reaches the target (tested every step: exact stop),
     // lateral walls fixed.
-    const double from = sim.wall_stress(2);
+    // A point continued from a periodic checkpoint (rs.in_stage > 0) goes on in its leg or hold.
+    const int continued = k == rs.next_point ? rs.in_stage : 0;
+    const double from = continued ? rs.leg_from : sim.wall_stress(2);
     const bool loading = from < target;
+    rs.next_point = k;
+    rs.leg_from = from;
+    if (!continued) rs.stage = StageProgress{};
+    rs.stage.after_check = [&rs](const StageProgress&) {
+      if (rs.on_check) rs.on_check(rs);
+    };
     Stage leg;
     leg.name = "oedometer_to_" + o.names[k];
     leg.axis[2].mode = AxisControl::Mode::Strain;
@@ -150,7 +158,9 @@ std::vector<OedometerPoint> run_oedometer(Simulation& sim, CrushModel* crush, co
     leg.check_interval = std::max<uint64_t>(1, o.check_interval / 4);
     leg.max_particles = max_n;
     leg.must_reach = true;
-    StageResult r1 = sim.run_stage(leg, record);
+    rs.in_stage = 1;
+    StageResult r1 = continued == 2 ? rs.leg : sim.run_stage(leg, record, &rs.stage);
+    rs.leg = r1;
     // Hold: servo on z at the stress reached (never unloading below it on a loading leg, nor reloading above it
     // on an unloading one) until equilibrium and quiescence (no crushing event for quiet_steps steps).
     const double reached = r1.converged ? r1.stop_value : sim.wall_stress(2);
@@ -169,7 +179,10 @@ std::vector<OedometerPoint> run_oedometer(Simulation& sim, CrushModel* crush, co
     hold.stress_tol = o.hold_stress_tol;
     hold.max_particles = max_n;
     hold.must_reach = true;
-    StageResult r2 = r1.avalanche ? StageResult{} : sim.run_stage(hold, record);
+    rs.in_stage = 2;
+    StageResult r2 = r1.avalanche ? StageResult{} : sim.run_stage(hold, record, &rs.stage);
+    rs.in_stage = 0;
+    rs.stage.after_check = nullptr;
     OedometerPoint p;
     p.name = o.names[k];
     p.checkpoint = out + "/point_" + p.name + ".h5";
@@ -214,7 +227,8 @@ std::vector<OedometerPoint> run_oedometer(Simulation& sim, CrushModel* crush, co
 
 void OedometerResume::save(const std::string& file) const {
   auto num = [](double v) { return fmt::format("{:.17g}", v); };
-  std::string t = fmt::format("crushprobe-oedometer-resume 1\nnext_point {}\nstart_particles {}\n", next_point, start_particles);
+  std::string t = fmt::format("crushprobe-oedometer-resume 2\nnext_point {}\nstart_particles {}\nlast_checkpoint {}\n", next_point,
+                              start_particles, last_checkpoint);
   for (const auto& c : cols) {
     t += fmt::format("col {}", c.size());
     for (double v : c) t += " " + num(v);
@@ -237,9 +251,13 @@ void OedometerResume::load(const std::string& file) {
   if (!in) throw bad("cannot open");
   std::string word, magic;
   int version = 0;
-  if (!(in >> magic >> version) || magic != "crushprobe-oedometer-resume" || version != 1) throw bad("not a path resume record");
+  if (!(in >> magic >> version) || magic != "crushprobe-oedometer-resume" || (version != 1 && version != 2))
+    throw bad("not a path resume record");
   if (!(in >> word >> next_point) || word != "next_point") throw bad("next_point");
   if (!(in >> word >> start_particles) || word != "start_particles") throw bad("start_particles");
+  last_checkpoint = 0;  // version 1 did not keep it: unknown
+  if (version >= 2 && (!(in >> word >> last_checkpoint) || word != "last_checkpoint")) throw bad("last_checkpoint");
+  in_stage = 0;
   auto real = [&](double& v) {
     std::string w;
     if (!(in >> w)) throw bad("truncated");
@@ -270,6 +288,83 @@ void OedometerResume::load(const std::string& file) {
       if (!(in >> n)) throw bad("truncated");
   }
   if (!(in >> word) || word != "end") throw bad("no end line (torn)");
+}
+
+namespace {
+// "resume_path": format version 1. Each entry (label, unit) in this order; a stage result is 11 entries.
+constexpr int kPathRecordVersion = 1;
+void put_result(CheckpointArray& a, const std::string& pre, const StageResult& r) {
+  auto add = [&](const std::string& l, const char* u, double v) {
+    a.labels.push_back(pre + l), a.units.push_back(u), a.values.push_back(v);
+  };
+  add("converged", "1", r.converged), add("steps", "1", (double)r.steps);
+  for (int q = 0; q < 3; ++q) add(std::string("peak_s") + "xyz"[q], "Pa", r.peak_stress[q]);
+  for (int q = 0; q < 3; ++q) add(std::string("low_s") + "xyz"[q], "Pa", r.low_stress[q]);
+  add("stop_value", "Pa", r.stop_value), add("last_event_step", "1", (double)r.last_event_step), add("avalanche", "1", r.avalanche);
+}
+StageResult get_result(const double*& v) {
+  StageResult r;
+  r.converged = *v++ != 0, r.steps = (uint64_t)*v++;
+  for (int q = 0; q < 3; ++q) r.peak_stress[q] = *v++;
+  for (int q = 0; q < 3; ++q) r.low_stress[q] = *v++;
+  r.stop_value = *v++, r.last_event_step = (uint64_t)*v++, r.avalanche = *v++ != 0;
+  // The reason is only printed; a leg that a hold follows stopped at its stress (or ran out of steps unguarded).
+  r.reason = r.converged ? "stop stress reached" : "max_steps reached";
+  return r;
+}
+}  // namespace
+
+std::vector<CheckpointArray> OedometerResume::arrays() const {
+  CheckpointArray a;
+  a.name = "resume_path";
+  a.description = "the oedometric path in progress at this checkpoint (crushprobe run --resume continues it): the point and "
+                  "stage running, the stage's progress, the finished leg; counts stored as doubles (exact below 2^53)";
+  auto add = [&](const std::string& l, const char* u, double v) {
+    a.labels.push_back(l), a.units.push_back(u), a.values.push_back(v);
+  };
+  add("format_version", "1", kPathRecordVersion), add("next_point", "1", (double)next_point);
+  add("start_particles", "1", (double)start_particles), add("last_checkpoint", "1", (double)last_checkpoint);
+  add("in_stage", "1", in_stage), add("leg_from", "Pa", leg_from), add("table_rows", "1", (double)cols[0].size());
+  add("stage_steps", "1", (double)stage.steps);
+  for (int q = 0; q < 3; ++q) add(std::string("stage_start_s") + "xyz"[q], "Pa", stage.start[q]);
+  for (int q = 0; q < 3; ++q) add(std::string("stage_length0_") + "xyz"[q], "m", stage.length0[q]);
+  add("stage_events_seen", "1", (double)stage.events_seen);
+  put_result(a, "stage_", stage.result);
+  put_result(a, "leg_", leg);
+  CheckpointArray t;
+  t.name = "resume_path_table";
+  t.description = "the oedometric path table so far (oedometer_path.csv's columns one after the other, table_rows each: sz, sx, "
+                  "sy, porosity, events, grading_index, particles, ez, porosity_mc)";
+  for (const auto& c : cols) t.values.insert(t.values.end(), c.begin(), c.end());
+  return {a, t};
+}
+
+bool OedometerResume::read_arrays(const std::string& checkpoint) {
+  if (!has_checkpoint_extra(checkpoint, "resume_path")) return false;
+  const std::vector<double> a = read_checkpoint_extra(checkpoint, "resume_path");
+  const std::vector<double> t = read_checkpoint_extra(checkpoint, "resume_path_table");
+  auto bad = [&](const std::string& what) { return InputError(checkpoint + ": cannot resume the path: extra/resume_path: " + what); };
+  constexpr size_t kEntries = 15 + 2 * 11;
+  if (a.empty() || a[0] != kPathRecordVersion) throw bad("not format version 1");
+  if (a.size() != kEntries) throw bad(fmt::format("{} entries, not {}", a.size(), kEntries));
+  for (double v : a)
+    if (!std::isfinite(v)) throw bad("a value is not finite");
+  const double* v = a.data() + 1;
+  next_point = (size_t)*v++, start_particles = (uint64_t)*v++, last_checkpoint = (uint64_t)*v++;
+  in_stage = (int)*v++, leg_from = *v++;
+  const size_t rows = (size_t)*v++;
+  if (in_stage < 0 || in_stage > 2) throw bad("in_stage must be 0, 1 or 2");
+  if (t.size() != 9 * rows) throw bad(fmt::format("resume_path_table has {} values, not 9 x {}", t.size(), rows));
+  stage = StageProgress{};
+  stage.steps = (uint64_t)*v++;
+  for (int q = 0; q < 3; ++q) stage.start[q] = *v++;
+  for (int q = 0; q < 3; ++q) stage.length0[q] = *v++;
+  stage.events_seen = (uint64_t)*v++;
+  stage.result = get_result(v);
+  stage.result.reason.clear();
+  leg = get_result(v);
+  for (int k = 0; k < 9; ++k) cols[k].assign(t.begin() + k * rows, t.begin() + (k + 1) * rows);
+  return true;
 }
 
 void RadialPathSpec::validate() const {

@@ -76,14 +76,30 @@ struct OedometerSpec {
 // A path resumed after its last finished point (issue 15, `run --resume`): besides the point's checkpoint, what
 // run_oedometer needs to go on as if it had never stopped. It calls on_point after each point is written, with
 // this record brought up to date; save()/load() keep it as text (%.17g: every double round-trips).
+// Within a point (a periodic checkpoint, job.checkpoint_interval), the record also holds the running leg or hold:
+// run_oedometer calls on_check after every check of a leg or hold that does not end it, and a record saved there
+// with the state (arrays(): the checkpoint's /extra arrays, one atomic file) continues that stage bit for bit.
 struct OedometerResume {
   size_t next_point = 0;              // the first point still to run (0: the whole path)
   uint64_t start_particles = 0;       // grains at the path's start (the avalanche limit is a multiple of it)
   std::vector<double> cols[9];        // the path table's columns so far
   std::vector<OedometerPoint> done;   // the finished points (rows as printed; checkpoints already written)
-  std::function<void(const OedometerResume&)> on_point;
-  void save(const std::string& file) const;
+  uint64_t last_checkpoint = 0;       // the caller's: step of its last periodic checkpoint (kept with the point)
+  // Point next_point in progress: 0 its leg has not started, 1 its leg is running, 2 its hold is running.
+  int in_stage = 0;
+  double leg_from = 0;                // sigma_z when the leg started [Pa]
+  StageResult leg;                    // the finished leg (in_stage 2)
+  StageProgress stage;                // the running leg or hold (in_stage 1, 2)
+  std::function<void(OedometerResume&)> on_point;
+  std::function<void(OedometerResume&)> on_check;
+  void save(const std::string& file) const;   // at a point: next_point, start_particles, cols, done, last_checkpoint
   void load(const std::string& file);  // throws InputError naming the file
+  // Within a point: everything but `done` (the point records' wall-clock times: not part of a deterministic file) as
+  // the arrays "resume_path" (labelled scalars, with a format version) and "resume_path_table" (cols, by column).
+  std::vector<CheckpointArray> arrays() const;
+  // The record of a checkpoint written with arrays(); false when it has none (a checkpoint between stages or of
+  // another job); throws InputError naming the file when they are malformed.
+  bool read_arrays(const std::string& checkpoint);
 };
 
 // Runs the path; writes <out>/point_<name>.h5 checkpoints (with the crushing state as the extra array

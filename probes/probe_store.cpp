@@ -81,6 +81,33 @@ std::vector<CrushEvent> load_crush_events(const std::string& path) {
   return v;
 }
 
+CheckpointArray crush_events_array(const std::string& name, const std::vector<CrushEvent>& events) {
+  CheckpointArray a;
+  a.name = name;
+  a.description = "the crushing events so far, 16 values each: step, time [s], mother id, generation, x y z [m], radius [m], force "
+                  "[N], limit_force [N], mother_mass [kg], mass_lost [kg], split rotation quaternion w x y z";
+  for (const CrushEvent& e : events) {
+    const double v[16] = {(double)e.step, e.time, (double)e.id, (double)e.generation, e.x[0], e.x[1], e.x[2], e.radius, e.force,
+                          e.limit_force, e.mother_mass, e.mass_lost, e.rotation.w(), e.rotation.x(), e.rotation.y(), e.rotation.z()};
+    a.values.insert(a.values.end(), v, v + 16);
+  }
+  return a;
+}
+
+std::vector<CrushEvent> crush_events_of_array(const std::vector<double>& v, const std::string& where) {
+  if (v.size() % 16) throw InputError(where + ": cannot resume the crushing events: " + std::to_string(v.size()) + " values, not 16 per event");
+  std::vector<CrushEvent> out(v.size() / 16);
+  for (size_t k = 0; k < out.size(); ++k) {
+    const double* x = v.data() + 16 * k;
+    CrushEvent& e = out[k];
+    e.step = (uint64_t)x[0], e.time = x[1], e.id = (uint64_t)x[2], e.generation = (int32_t)x[3];
+    e.x = Vec3(x[4], x[5], x[6]);
+    e.radius = x[7], e.force = x[8], e.limit_force = x[9], e.mother_mass = x[10], e.mass_lost = x[11];
+    e.rotation = Eigen::Quaterniond(x[12], x[13], x[14], x[15]);
+  }
+  return out;
+}
+
 void save_probe(const std::string& path, const ProbeResult& r) {
   std::string s = std::string(kMagic) + "\n";
   s += fmt::format("alpha_deg {}\nconvention {}\nmode {}\n", num(r.alpha_deg), r.convention.empty() ? "-" : r.convention, (int)r.mode);

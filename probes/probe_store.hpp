@@ -16,5 +16,9 @@ bool load_probe(const std::string& path, ProbeResult& r);
 // The breakage events of a path so far, kept the same way (a path resumed after a point, paths.hpp).
 void save_crush_events(const std::string& path, const std::vector<CrushEvent>& events);
 std::vector<CrushEvent> load_crush_events(const std::string& path);  // throws InputError
+// The same as a checkpoint's extra array `name` (16 values per event: step, time, id, generation, x, y, z, radius,
+// force, limit_force, mother_mass, mass_lost, rotation w x y z; steps and ids exact below 2^53), and back.
+CheckpointArray crush_events_array(const std::string& name, const std::vector<CrushEvent>& events);
+std::vector<CrushEvent> crush_events_of_array(const std::vector<double>& v, const std::string& where);  // throws InputError
 
 }  // namespace cp

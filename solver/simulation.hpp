@@ -124,6 +124,20 @@ struct StageResult {
   bool avalanche = false;           // stopped by Stage::max_particles
 };
 
+// A stage in progress (issue 15: a run resumed from a periodic checkpoint continues the stage it was in, bit for
+// bit): everything run_stage() keeps besides the Simulation's own state (walls, servo, counters: the checkpoint's).
+// `steps` = 0: the stage has not started. after_check, if set, is called after every completion check that does
+// not end the stage, with this record up to date: the moment at which the state and the record can be saved
+// together, and from which run_stage(stage, on_check, &record) goes on exactly as the uninterrupted stage would.
+struct StageProgress {
+  uint64_t steps = 0;                 // stage steps done
+  std::array<double, 3> start{};      // ramp start stresses [Pa]
+  std::array<double, 3> length0{};    // specimen lengths at the stage's start [m] (strain_target)
+  uint64_t events_seen = 0;           // hook events at the last check
+  StageResult result;                 // the result so far: extremes, last_event_step (reason empty)
+  std::function<void(const StageProgress&)> after_check;
+};
+
 // A hook run at the end of every step (after integration), with the forces of that step still available
 // through for_each_contact / for_each_wall_contact. Grain crushing is such a hook: it changes the particle set
 // through Simulation::replace_particles(). Hooks with state must checkpoint it themselves.
@@ -216,7 +230,9 @@ class Simulation {
   void start_from_full_step();
   // True while the grains are where the last force evaluation saw them (per-contact outputs need that).
   bool forces_current() const { return forces_current_; }
-  StageResult run_stage(const Stage& s, const std::function<void(const Simulation&, const State&)>& on_check = {});
+  // With `progress`: kept up to date at every check (StageProgress); progress->steps > 0 continues that stage.
+  StageResult run_stage(const Stage& s, const std::function<void(const Simulation&, const State&)>& on_check = {},
+                        StageProgress* progress = nullptr);
   State measure() const;
   void reset_reference_lengths();
   double length(int axis) const { return wall_pos[2 * axis + 1] - wall_pos[2 * axis]; }

@@ -11,18 +11,26 @@
 
 namespace cp {
 
-StageResult Simulation::run_stage(const Stage& st, const std::function<void(const Simulation&, const State&)>& on_check) {
-  StageResult r;
-  std::array<double, 3> start{};
-  for (int a = 0; a < 3; ++a) start[a] = st.axis[a].start >= 0 ? st.axis[a].start : wall_stress(a);
-  std::array<double, 3> L0{};
-  for (int a = 0; a < 3; ++a) L0[a] = length(a);
-  for (int a = 0; a < 3; ++a) r.peak_stress[a] = r.low_stress[a] = wall_stress(a);
+StageResult Simulation::run_stage(const Stage& st, const std::function<void(const Simulation&, const State&)>& on_check,
+                                  StageProgress* progress) {
+  // A continued stage (progress->steps > 0) takes what the stage had built up from the record; the walls, their
+  // controls (the tapered rate of an exact stop included) and the counters are the state's own.
+  const bool continued = progress && progress->steps > 0;
+  StageResult r = continued ? progress->result : StageResult{};
+  std::array<double, 3> start{}, L0{};
+  uint64_t events_seen = 0;
+  if (continued) {
+    start = progress->start, L0 = progress->length0, events_seen = progress->events_seen;
+  } else {
+    for (int a = 0; a < 3; ++a) start[a] = st.axis[a].start >= 0 ? st.axis[a].start : wall_stress(a);
+    for (int a = 0; a < 3; ++a) L0[a] = length(a);
+    for (int a = 0; a < 3; ++a) r.peak_stress[a] = r.low_stress[a] = wall_stress(a);
+    events_seen = hook ? hook->event_count() : 0;
+  }
   friction_override = st.friction_override;
   max_rate_override = st.max_rate;
-  control = st.axis;
+  if (!continued) control = st.axis;
   const uint64_t check = std::max<uint64_t>(1, st.check_interval);
-  uint64_t events_seen = hook ? hook->event_count() : 0;
   // Guards (solver/guards.hpp): the state is checked at every completion check; the last state that passed is
   // copied at most every guard.snapshot_steps steps, so that a fault can hand it over.
   std::shared_ptr<Simulation> good;
@@ -44,7 +52,15 @@ StageResult Simulation::run_stage(const Stage& st, const std::function<void(cons
     good_hook = hook ? hook->saved_state() : std::vector<double>{};
     good_step = step_count;
   };
-  for (uint64_t k = 0; k < st.max_steps; ++k) {
+  // After a check that does not end the stage: the record, then the caller's after_check (a periodic checkpoint).
+  auto record_check = [&](uint64_t done) {
+    if (!progress) return;
+    progress->steps = done;
+    progress->start = start, progress->length0 = L0, progress->events_seen = events_seen;
+    progress->result = r;
+    if (progress->after_check) progress->after_check(*progress);
+  };
+  for (uint64_t k = continued ? progress->steps : 0; k < st.max_steps; ++k) {
     if (const int sig = interrupt_requested())
       throw Interrupted(fmt::format("interrupted by signal {} at step {} (stage {}, step {} of it)", sig, step_count, st.name, k), sig);
     const double lam = st.ramp_steps > 0 ? std::min(1.0, double(k + 1) / double(st.ramp_steps)) : 1.0;
@@ -85,9 +101,11 @@ StageResult Simulation::run_stage(const Stage& st, const std::function<void(cons
       events_seen = hook->event_count();
       r.last_event_step = k + 1;
     }
-    if (st.stop_stress > 0) continue;
-    if (k + 1 < st.min_steps || lam < 1.0) continue;
-    if (st.quiet_steps > 0 && k + 1 - r.last_event_step < st.quiet_steps) continue;
+    if (st.stop_stress > 0 || k + 1 < st.min_steps || lam < 1.0 ||
+        (st.quiet_steps > 0 && k + 1 - r.last_event_step < st.quiet_steps)) {
+      record_check(k + 1);
+      continue;
+    }
     bool ok = s.ufr < st.ufr_tol;
     bool strain_done = st.strain_target <= 0;
     for (int a = 0; a < 3; ++a) {
@@ -109,6 +127,7 @@ StageResult Simulation::run_stage(const Stage& st, const std::function<void(cons
       r.reason = st.quiet_steps > 0 ? "stress, unbalanced-force and quiescence criteria met" : "stress and unbalanced-force criteria met";
       break;
     }
+    record_check(k + 1);
   }
   if (!r.converged && r.reason.empty()) {
     r.reason = "max_steps reached";
@@ -136,6 +155,7 @@ StageResult Simulation::run_stage(const Stage& st, const std::function<void(cons
       }
     }
   }
+  if (progress) progress->steps = 0;  // the stage is over: a record of it no longer continues anything
   friction_override = -1;
   max_rate_override = -1;
   for (int a = 0; a < 3; ++a) control[a] = AxisControl{};  // walls stop between stages

@@ -87,6 +87,8 @@ add_test(NAME lammps_rerun COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/lammps_rerun
 set_tests_properties(lammps_rerun PROPERTIES LABELS lammps SKIP_RETURN_CODE 77 TIMEOUT 300)
 add_test(NAME cli_resume_path COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_resume_path.sh $<TARGET_FILE:crushprobe>)
 set_tests_properties(cli_resume_path PROPERTIES LABELS integration TIMEOUT 900)
+add_test(NAME cli_resume_checkpoint COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_resume_checkpoint.sh $<TARGET_FILE:crushprobe>)
+set_tests_properties(cli_resume_checkpoint PROPERTIES LABELS integration TIMEOUT 900)
 add_test(NAME cli_faults COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_faults.sh $<TARGET_FILE:crushprobe>)
 set_tests_properties(cli_faults PROPERTIES LABELS integration TIMEOUT 300)
 add_test(NAME cli_calibrate COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_calibrate.sh $<TARGET_FILE:crushprobe>)

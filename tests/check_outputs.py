@@ -50,6 +50,9 @@ def docs_table(path):
             if pattern.startswith("<m>", k):
                 r += "[a-z][a-z0-9_]*?"
                 k += 3
+            elif pattern.startswith("<key>", k):  # a job-file key, section.key
+                r += r"[a-z][a-z0-9_]*\.[a-z][a-z0-9_]*"
+                k += 5
             elif pattern[k] == "[":
                 e = pattern.index("]", k)
                 r += pattern[k : e + 1]

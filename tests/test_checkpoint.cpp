@@ -121,6 +121,46 @@ TEST(Checkpoint, RestartIsBitIdentical) { restart_matches_continuous_run(0.0); }
 // Rough walls: the wall shear histories (stored by particle id) must survive read + init + first build.
 TEST(Checkpoint, RestartIsBitIdenticalWithWallFriction) { restart_matches_continuous_run(0.3); }
 
+// A stage continued from a checkpoint written at one of its checks, with the stage's progress record (StageProgress,
+// issue 15: run --resume from a periodic checkpoint), ends as the uninterrupted stage does: the same state bit for
+// bit and the same result (steps, stress extremes, reason). The stage ramps its servo targets, so the ramp's start
+// and position must come back exactly.
+TEST(Checkpoint, StageContinuedFromACheckIsBitIdentical) {
+  const Simulation base = branch_state(0.3);
+  Stage st = isotropic_stage(2e5, -1, 2400);
+  st.ramp_steps = 1500;
+  st.check_interval = 100;
+  st.max_rate = 1000;
+  Simulation a = base;
+  const StageResult ra = a.run_stage(st);
+
+  struct Stop {};
+  const fs::path ck = scratch("stage.h5");
+  Simulation b = base;
+  StageProgress pr, saved;
+  pr.after_check = [&](const StageProgress& p) {
+    if (p.steps < 700) return;
+    write_checkpoint(b, ck.string());
+    saved = p;
+    throw Stop{};  // the run is killed here
+  };
+  EXPECT_THROW(b.run_stage(st, {}, &pr), Stop);
+  ASSERT_EQ(saved.steps, 700u);
+
+  Simulation c;
+  read_checkpoint(c, ck.string());
+  c.init();
+  saved.after_check = nullptr;
+  const StageResult rc = c.run_stage(st, {}, &saved);
+  expect_identical(a, c);
+  EXPECT_EQ(rc.steps, ra.steps);
+  EXPECT_EQ(rc.converged, ra.converged);
+  EXPECT_EQ(rc.reason, ra.reason);
+  EXPECT_EQ(rc.peak_stress, ra.peak_stress);
+  EXPECT_EQ(rc.low_stress, ra.low_stress);
+  EXPECT_EQ(saved.steps, 0u) << "a finished stage's record continues nothing";
+}
+
 TEST(Checkpoint, BadFilesThrowInputErrorAndLeaveSimulationUntouched) {
   Simulation sim;
   SpecimenSpec spec;

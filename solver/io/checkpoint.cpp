@@ -554,6 +554,17 @@ std::vector<double> read_checkpoint_extra(const std::string& path, const std::st
   }
 }
 
+bool has_checkpoint_extra(const std::string& path, const std::string& name) {
+  try {
+    H5 f = open_checkpoint(path);
+    if (!io::exists(f, "extra")) return false;
+    H5 g = io::group_open(f, "extra");
+    return io::exists(g, name);
+  } catch (const std::exception& e) {
+    read_error(path, e.what());
+  }
+}
+
 std::map<std::string, std::string> read_checkpoint_provenance(const std::string& path) {
   try {
     H5 f = open_checkpoint(path);

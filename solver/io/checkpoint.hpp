@@ -39,6 +39,8 @@ void read_checkpoint(Simulation& sim, const std::string& path);
 
 // One named array written through `extra`; throws InputError as read_checkpoint if the file or name is missing.
 std::vector<double> read_checkpoint_extra(const std::string& path, const std::string& name);
+// Whether the checkpoint has that array; throws InputError as read_checkpoint if the file is not a checkpoint.
+bool has_checkpoint_extra(const std::string& path, const std::string& name);
 
 // Provenance: crushprobe_version, command, density_scale (as %.17g), date only in checkpoints written before
 // issue 15 (a run's dates are in its run.json: identical runs write identical bytes), and the caller's entries.

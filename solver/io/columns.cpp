@@ -85,6 +85,23 @@ const std::vector<ColumnInfo>& column_dictionary() {
       {"passing", "-", false, "mass fraction finer than d: retained grains plus the lost mass on its fractal complement"},
       {"passing_retained", "-", false, "mass fraction finer than d among the retained grains alone"},
       {"passing_limit", "-", false, "the limiting fractal grading (d / d_max)^(3 - D)"},
+      // calibration_trials.csv (crushprobe calibrate): one row per trial; a rerun reads it back
+      {"index", "1", true, "calibration trial: its number (its folder trial_NN)"},
+      {"loss", "-", false, "calibration trial: weighted mean of the squared normalised residuals against the targets"},
+      {"met", "1", true, "calibration trial: 1 if every target is met within its tolerance"},
+      {"wall_s", "s", false, "calibration trial: wall-clock time"},
+      {"[A-Z].events", "1", false, "calibration trial: crushing events of the path at that point (NaN: point not reached)"},
+      {"[A-Z].N", "1", false, "calibration trial: grains at that point (NaN: point not reached)"},
+      {"[A-Z].gen[123]", "1", false, "calibration trial: grains of that generation at the point (1 = never broken; NaN: not reached)"},
+      {"[A-Z].s[xyz]", "Pa", false, "calibration trial: wall stress on that axis at the point"},
+      {"[A-Z].K0", "-", false, "calibration trial: (sx + sy) / (2 sz) at the point"},
+      {"[A-Z].n", "-", false, "calibration trial: porosity of the retained spheres at the point"},
+      {"[A-Z].n_mc", "-", false, "calibration trial: porosity with the lost mass counted as solid at the point"},
+      {"[A-Z].ig", "-", false, "calibration trial: grading index I_G at the point"},
+      {"[A-Z].mass_lost", "-", false, "calibration trial: solid mass lost in splits by the point, as a fraction of the solid mass"},
+      {"[A-Z].overshoot", "-", false, "calibration trial: largest excursion of sz past the point's target over its leg and hold, / target"},
+      {"<key>", "(the key's)", false, "calibration trial: the trial's value of a calibrated parameter, named by its job key (its unit "
+                                      "and meaning are the key's, docs/keys.md, and given in the table's metadata)"},
   };
   return d;
 }
@@ -96,6 +113,9 @@ std::regex to_regex(const std::string& pattern) {
     if (pattern.compare(k, 3, "<m>") == 0) {
       r += "[a-z][a-z0-9_]*?";
       k += 2;
+    } else if (pattern.compare(k, 5, "<key>") == 0) {  // a job-file key, section.key
+      r += "[a-z][a-z0-9_]*\\.[a-z][a-z0-9_]*";
+      k += 4;
     } else if (pattern[k] == '[') {
       const size_t e = pattern.find(']', k);
       r += pattern.substr(k, e - k + 1);
@@ -126,7 +146,7 @@ std::string columns_markdown() {
       "Generated from `solver/io/columns.cpp` (the table that writes the files; `tests/test_columns.cpp` checks that this\n"
       "file is current: rerun it with `CRUSHPROBE_UPDATE_DOCS=1` after a change). Every table (envelope, envelope_summary,\n"
       "probe_histories, probe_crushing_events, oedometer_path, crushing_events, gsd_*, proximity_*, history, triaxial,\n"
-      "campaign tables) is written three ways: `<stem>.csv` (a plain header line, read by numpy `genfromtxt(names=True)`\n"
+      "campaign tables, calibration_trials) is written three ways: `<stem>.csv` (a plain header line, read by numpy `genfromtxt(names=True)`\n"
       "and pandas `read_csv` with default options), `<stem>.json` (the table's metadata, and each column's unit, type and\n"
       "meaning) and `<stem>.h5` (one dataset per column with `units` and `description` attributes; counts, ids, steps and\n"
       "flags as int64, names as strings; file attributes `format`, `format_version`, `crushprobe_version` (version and git\n"
@@ -135,7 +155,9 @@ std::string columns_markdown() {
       "`units` and `description` too, and label each entry of `/extra/crushing` (attributes `labels`, `units`).\n\n"
       "Strains are compression positive; the Rendulic radial component is dr = sqrt(2)/2 (dx + dy) (paper eqs 9-10).\n"
       "Model tags `<m>`: `ref` reference, `ep` non-crushable, `e` elastic, `pu` plastic-uncrushable, `pc`\n"
-      "plastic-crushing, and the campaign's load-unload and pure-crushing tags.\n\n"
+      "plastic-crushing, and the campaign's load-unload and pure-crushing tags. `<key>` is a job-file key (`section.key`):\n"
+      "`calibration_trials` has one column per calibrated parameter, with that key's unit (docs/keys.md) in its metadata;\n"
+      "its point columns `A.events`, ... are the trial's Table-2 values at each point of the path.\n\n"
       "| column | unit | type | meaning |\n|---|---|---|---|\n";
   for (const auto& c : column_dictionary())
     s += "| `" + c.pattern + "` | " + c.unit + " | " + c.type() + " | " + c.description + " |\n";

@@ -1,5 +1,7 @@
 #include "solver/io/lammps_io.hpp"
 
+#include <numeric>
+
 #include <fcntl.h>
 #include <sys/stat.h>
 #include <unistd.h>
@@ -219,7 +221,11 @@ void write_lammps_dump(const Simulation& sim, const std::string& path, bool appe
   fmt::format_to(out, "ITEM: TIMESTEP\n{}\nITEM: NUMBER OF ATOMS\n{}\nITEM: BOX BOUNDS ff ff ff\n", sim.step_count, p.size());
   for (int a = 0; a < 3; ++a) fmt::format_to(out, "{:.17g} {:.17g}\n", sim.wall_pos[2 * a], sim.wall_pos[2 * a + 1]);
   fmt::format_to(out, "ITEM: ATOMS id type radius x y z vx vy vz omegax omegay omegaz fx fy fz tqx tqy tqz\n");
-  for (size_t k = 0; k < p.size(); ++k) {
+  // Atoms in id order: the same state gives the same frame from any memory order (a run resumed from a checkpoint).
+  std::vector<size_t> order(p.size());
+  std::iota(order.begin(), order.end(), size_t{0});
+  std::sort(order.begin(), order.end(), [&](size_t i, size_t j) { return p.id[i] < p.id[j]; });
+  for (const size_t k : order) {
     fmt::format_to(out, "{} {} {:.17g}", p.id[k] + 1, p.mat[k] + 1, p.r[k]);
     for (const Vec3* v : {&p.x[k], &p.v[k], &p.w[k], &p.f[k], &p.t[k]})
       fmt::format_to(out, " {:.17g} {:.17g} {:.17g}", (*v)[0], (*v)[1], (*v)[2]);

@@ -1,5 +1,8 @@
 #include "solver/io/vtu.hpp"
 
+#include <algorithm>
+#include <numeric>
+
 #include <fmt/format.h>
 
 #include "solver/io/io_util.hpp"
@@ -72,6 +75,14 @@ std::string header(const Simulation& sim, const char* what) {
                      sim.time, sim.prm.density_scale);
 }
 
+// Memory indices in id order: files list grains by id, so a state written from any memory order (a run resumed
+// from a checkpoint, which stores grains in id order, against one whose grains were spatially sorted) is the same file.
+std::vector<size_t> id_order(const Particles& p) {
+  std::vector<size_t> o(p.size());
+  std::iota(o.begin(), o.end(), size_t{0});
+  std::sort(o.begin(), o.end(), [&](size_t i, size_t j) { return p.id[i] < p.id[j]; });
+  return o;
+}
 }  // namespace
 
 void write_vtu_particles(const Simulation& sim, const std::string& path, const std::vector<double>& strength_ratio) {
@@ -81,20 +92,25 @@ void write_vtu_particles(const Simulation& sim, const std::string& path, const s
     throw InputError(path + ": strength_ratio has " + std::to_string(strength_ratio.size()) + " values for " + std::to_string(n) + " grains");
   VtuPiece v;
   v.comment = header(sim, "particles");
-  v.points.assign(p.x.begin(), p.x.end());
+  const std::vector<size_t> order = id_order(p);
   for (size_t k = 0; k < n; ++k) v.cells.push_back({(int64_t)k}), v.types.push_back(kVertex);
-  std::vector<double> id, r, gen, mat, st;
-  for (size_t k = 0; k < n; ++k) id.push_back((double)p.id[k]), r.push_back(p.r[k]), gen.push_back(p.gen[k]), mat.push_back(p.mat[k]),
-                                 st.push_back(p.strength[k]);
+  std::vector<double> id, r, gen, mat, st, ratio;
+  std::vector<Vec3> vel, spin, force;
+  for (const size_t k : order) {
+    v.points.push_back(p.x[k]);
+    id.push_back((double)p.id[k]), r.push_back(p.r[k]), gen.push_back(p.gen[k]), mat.push_back(p.mat[k]), st.push_back(p.strength[k]);
+    if (!strength_ratio.empty()) ratio.push_back(strength_ratio[k]);
+    vel.push_back(p.v[k]), spin.push_back(p.w[k]), force.push_back(p.f[k]);
+  }
   v.scalar(v.point_data, "id", "Int64", id);
   v.scalar(v.point_data, "radius", "Float64", r);
   v.scalar(v.point_data, "generation", "Int32", gen);
   v.scalar(v.point_data, "material", "Int32", mat);
   v.scalar(v.point_data, "strength", "Float64", st);
-  if (!strength_ratio.empty()) v.scalar(v.point_data, "strength_ratio", "Float64", strength_ratio);
-  v.vector3(v.point_data, "velocity", std::vector<Vec3>(p.v.begin(), p.v.end()));
-  v.vector3(v.point_data, "spin", std::vector<Vec3>(p.w.begin(), p.w.end()));
-  v.vector3(v.point_data, "force", std::vector<Vec3>(p.f.begin(), p.f.end()));
+  if (!strength_ratio.empty()) v.scalar(v.point_data, "strength_ratio", "Float64", ratio);
+  v.vector3(v.point_data, "velocity", vel);
+  v.vector3(v.point_data, "spin", spin);
+  v.vector3(v.point_data, "force", force);
   io::write_text_atomic(path, v.xml(), "VTU particle file");
 }
 
@@ -104,18 +120,23 @@ void write_vtu_contacts(const Simulation& sim, const std::string& path, bool las
   const Particles& p = sim.p;
   VtuPiece v;
   v.comment = header(sim, "contacts (lines between the centres of grains in contact)");
-  v.points.assign(p.x.begin(), p.x.end());
-  std::vector<double> fn, ft, sl, ov;
+  const std::vector<size_t> order = id_order(p);
+  std::vector<int64_t> point_of(p.size());
+  for (size_t q = 0; q < order.size(); ++q) v.points.push_back(p.x[order[q]]), point_of[order[q]] = (int64_t)q;
+  struct Line { int64_t a, b; double fn, ft, sliding, overlap; };
+  std::vector<Line> lines;
   sim.for_each_contact([&](const Simulation::ContactView& c) {
     const Vec3 d = p.x[c.i] - p.x[c.j];
     const double f = sim.normal_force(c);
-    v.cells.push_back({(int64_t)c.i, (int64_t)c.j});
-    v.types.push_back(kLine);
-    fn.push_back(f);
-    ft.push_back((c.force - f * d / d.norm()).norm());
-    sl.push_back(c.sliding ? 1.0 : 0.0);
-    ov.push_back(c.overlap);
+    lines.push_back({point_of[c.i], point_of[c.j], f, (c.force - f * d / d.norm()).norm(), c.sliding ? 1.0 : 0.0, c.overlap});
   });
+  std::sort(lines.begin(), lines.end(), [](const Line& x, const Line& y) { return x.a != y.a ? x.a < y.a : x.b < y.b; });
+  std::vector<double> fn, ft, sl, ov;
+  for (const Line& l : lines) {
+    v.cells.push_back({l.a, l.b});
+    v.types.push_back(kLine);
+    fn.push_back(l.fn), ft.push_back(l.ft), sl.push_back(l.sliding), ov.push_back(l.overlap);
+  }
   v.scalar(v.cell_data, "fn", "Float64", fn);
   v.scalar(v.cell_data, "ft", "Float64", ft);
   v.scalar(v.cell_data, "sliding", "Int32", sl);
@@ -166,6 +187,15 @@ void write_vtu_events(const std::vector<CrushEvent>& events, const std::string& 
 
 void PvdSeries::add(double t, const std::string& file) {
   entries_.emplace_back(t, file);
+  write_index();
+}
+
+void PvdSeries::assign(std::vector<std::pair<double, std::string>> entries) {
+  entries_ = std::move(entries);
+  write_index();
+}
+
+void PvdSeries::write_index() const {
   std::string s = "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"0.1\">\n<Collection>\n";
   for (const auto& [time, f] : entries_) s += fmt::format("<DataSet timestep=\"{:.17g}\" part=\"0\" file=\"{}\"/>\n", time, f);
   s += "</Collection>\n</VTKFile>\n";

@@ -30,8 +30,11 @@ class PvdSeries {
   void add(double t, const std::string& file);
   std::string index_path() const { return dir_ + "/" + name_ + ".pvd"; }
   size_t frames() const { return entries_.size(); }
+  // Replaces the entries (a resumed series) and rewrites the index.
+  void assign(std::vector<std::pair<double, std::string>> entries);
 
  private:
+  void write_index() const;
   std::string dir_, name_;
   std::vector<std::pair<double, std::string>> entries_;
 };
