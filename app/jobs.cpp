@@ -184,8 +184,9 @@ namespace {
 // "prepared" (resume/prepared.h5 and history.csv: the confined or handed-over specimen) or "initial"
 // (the probes' initial state, initial_state_path(), and every output written before the probes), or
 // "point_<name>" (an oedometric path after that point: point_<name>.h5, resume/oedometer.txt, resume/events.txt).
-// A resumed run continues from there; the runs are deterministic, so it writes the same bytes an uninterrupted run
-// would. The phase file also holds the history's row count at that phase: history.csv may already hold later rows.
+// A resumed run continues from there, or from a later periodic checkpoint.h5 inside the path (PathCheckpoint below);
+// the runs are deterministic, so it writes the same bytes an uninterrupted run would. The phase file also holds the
+// history's row count at that phase: history.csv may already hold later rows.
 std::string read_phase(const std::string& dir, size_t* rows = nullptr) {
   std::ifstream in(dir + "/resume/phase");
   std::string p;

@@ -51,6 +51,15 @@ same() {
 for run in threads dynamic static; do campaign "$dir/$run" 3; done
 "$bin" campaign "$dir/threads/c.toml" --threads 2 > "$dir/threads.log" 2>&1 || { cat "$dir/threads.log"; fail "threaded run"; }
 /usr/bin/python3 "$src/tests/check_outputs.py" "$src/docs/outputs.md" "$dir/threads/out/tables" || fail "threaded run's tables"
+# The prepared state's checkpoint records the command line that prepared it (issue 16), and what it is.
+/usr/bin/python3 - "$dir/threads/S.h5" "campaign $dir/threads/c.toml --threads 2" <<'PY' || fail "S.h5: command"
+import sys, h5py
+s = lambda v: v.decode() if isinstance(v, bytes) else str(v)
+with h5py.File(sys.argv[1]) as f:
+    c, p = s(f.attrs["command"]), s(f["provenance"].attrs["prepared"])
+assert c.endswith(" " + sys.argv[2]) and c.split(" ")[0].endswith("crushprobe"), c
+assert p.endswith("prepared state S"), p
+PY
 command -v mpirun >/dev/null || { echo "mpirun not found: skipped"; exit 77; }
 ldd "$bin" | grep -q libmpi || { echo "$bin built without MPI: skipped"; exit 77; }
 mpirun -np 2 --oversubscribe "$bin" campaign "$dir/dynamic/c.toml" --threads 1 > "$dir/dynamic.log" 2>&1 || { cat "$dir/dynamic.log"; fail "dynamic run"; }

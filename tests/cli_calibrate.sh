@@ -43,6 +43,25 @@ grep -q "^calibrate: every target met" "$dir/stdout" || { cat "$dir/stdout"; fai
 grep -q "^crushing.sigma_lim0 = " "$dir/out/calibration_best.toml" || fail "calibration_best.toml lacks the parameter"
 n1=$(($(wc -l < "$dir/out/calibration_trials.csv") - 1))
 [ "$n1" -ge 1 ] || fail "no trial logged"
+# The trial log is a results table (issue 16): sidecar and .h5, every column documented (the parameter's unit is its
+# key's, Pa), like every table and checkpoint of the run; checkpoints record the command line, not a description.
+src=$(cd "$(dirname "$0")/.." && pwd)
+/usr/bin/python3 "$src/tests/check_outputs.py" "$src/docs/outputs.md" "$dir/out" > "$dir/check.txt" || fail "outputs not self-describing"
+grep -q "calibration_trials" "$dir/check.txt" || fail "calibration_trials not checked: $(cat "$dir/check.txt")"
+/usr/bin/python3 - "$dir/out" "$exe calibrate $dir/calib.toml" <<'PY' || fail "trial log metadata or checkpoint command"
+import json, sys, h5py
+out, cmd = sys.argv[1], sys.argv[2]
+cols = {c["name"]: c for c in json.load(open(out + "/calibration_trials.json"))["columns"]}
+assert cols["crushing.sigma_lim0"]["unit"] == "Pa", cols["crushing.sigma_lim0"]
+assert cols["A.events"]["unit"] == "1" and cols["index"]["type"] == "int64", (cols["A.events"], cols["index"])
+with h5py.File(out + "/calibration_trials.h5") as f:
+    assert f["crushing.sigma_lim0"].attrs["units"] in (b"Pa", "Pa")
+for ck in (out + "/compacted.h5", out + "/trial_00/point_A.h5"):
+    with h5py.File(ck) as f:
+        c = f.attrs["command"]
+        c = c.decode() if isinstance(c, bytes) else c
+        assert c.endswith(cmd.split(" ", 1)[1]) and c.split(" ", 1)[0].endswith("crushprobe"), (ck, c)
+PY
 "$exe" calibrate "$dir/calib.toml" > "$dir/stdout2" 2>/dev/null || fail "rerun failed"
 grep -q "trials reused" "$dir/stdout2" || fail "rerun did not reuse the log"
 n2=$(($(wc -l < "$dir/out/calibration_trials.csv") - 1))

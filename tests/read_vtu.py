@@ -23,6 +23,7 @@ assert sum(len(c.data) for c in p.cells) == n
 for k in ("id", "radius", "generation", "velocity", "spin", "force", "strength", "strength_ratio"):
     assert k in p.point_data, k
 assert len(np.unique(flat(p.point_data["id"]))) == n
+assert np.all(np.diff(flat(p.point_data["id"])) > 0), "grains not in id order"
 assert np.all(p.point_data["radius"] > 0)
 assert p.point_data["velocity"].shape == (n, 3)
 assert np.allclose(flat(p.point_data["strength_ratio"]), 0.01 * np.arange(n), rtol=1e-15), p.point_data["strength_ratio"][:4]

@@ -302,8 +302,9 @@ TEST(Vtu, FilesReadBackWithMeshio) {
   sim.compute_forces();
   const fs::path dir = scratch("vtu");
   fs::create_directories(dir);
+  // Given per memory index, a grain's value follows it into the file, which lists grains by id (ids 0..n-1 here).
   std::vector<double> ratio(sim.p.size());
-  for (size_t k = 0; k < ratio.size(); ++k) ratio[k] = 0.01 * k;
+  for (size_t k = 0; k < ratio.size(); ++k) ratio[k] = 0.01 * (double)sim.p.id[k];
   write_vtu_particles(sim, (dir / "particles_0.vtu").string(), ratio);
   write_vtu_contacts(sim, (dir / "contacts_0.vtu").string());
   write_vtu_walls(sim, (dir / "walls_0.vtu").string());

@@ -2,7 +2,8 @@
 // and LAMMPS text dumps (OVITO, LAMMPS `rerun`), plus the walls and, at the end, the crushing events.
 // Files in <dir>, named <stem>_particles_<step>.vtu, <stem>_contacts_<step>.vtu, <stem>_walls_<step>.vtu with
 // the series <stem>_particles.pvd, <stem>_contacts.pvd, <stem>_walls.pvd; <stem>.dump (atoms, every particle
-// frame) and <stem>_contacts.dump (dump local, every contact frame); <stem>_events.vtu.
+// frame) and <stem>_contacts.dump (dump local, every contact frame); <stem>_events.vtu. Grains and contacts are
+// listed by id, so a state gives the same frame from any memory order (a run resumed from a checkpoint).
 // A FrameWriter only reads the simulation: a run is bit-identical with or without it (tests/test_frames.cpp).
 #pragma once
 #include <cstdint>
