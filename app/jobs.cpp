@@ -284,6 +284,9 @@ bool path_checkpoint_of(const JobConfig& c, const std::string& phase, PathCheckp
   k.step = (uint64_t)run[1];
   k.history_rows = (size_t)run[2];
   if (!k.path.read_arrays(file) || k.path.in_stage == 0) return false;
+  if (k.path.next_point >= c.oedo.points.size())
+    throw InputError(fmt::format("{}: cannot resume: extra/resume_path: point {} is not on the path ({} points)", file, k.path.next_point,
+                                 c.oedo.points.size()));
   size_t phase_next = 0;
   if (phase != "prepared") {
     OedometerResume at_point;
