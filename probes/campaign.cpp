@@ -298,7 +298,8 @@ void prepare_states(const Campaign& c, int rank, int ranks) {
           part.push_back(rows.saved());
           std::error_code e2;
           fs::create_directories(fs::path(partial).parent_path(), e2);
-          write_checkpoint(sim, partial, {{"command", "campaign " + c.source + ": prepare state " + s.name + " (partial)"}, {"settings", c.settings}}, part);
+          const std::string what = "campaign " + c.source + ": state " + s.name + " in preparation (partial)";
+          write_checkpoint(sim, partial, {{"command", c.command.empty() ? what : c.command}, {"prepared", what}, {"settings", c.settings}}, part);
           last_partial = now;
         }
         fmt::print(stderr, "[campaign] state {}: increment {}, p {:.4g} Pa, q/p {:.3f}, I_G {:.4f}, {} grains, {:.0f} s\n", s.name,
@@ -319,7 +320,8 @@ void prepare_states(const Campaign& c, int rank, int ranks) {
       rows.write(c.output + "/paths/" + s.name, {{"state", s.name}, {"eta", fmt::format("{}", q.path.eta)}});
       write_gsd(sim, crush ? crush->mass_lost() : 0.0, c.crushing.grading, c.output + "/paths/gsd_" + s.name);
     }
-    write_checkpoint(sim, s.checkpoint, {{"command", "campaign " + c.source + ": prepare state " + s.name}, {"settings", c.settings}},
+    const std::string what = "campaign " + c.source + ": prepared state " + s.name;
+    write_checkpoint(sim, s.checkpoint, {{"command", c.command.empty() ? what : c.command}, {"prepared", what}, {"settings", c.settings}},
                      extra);
     fs::remove(partial, ec);
     fmt::print(stderr, "[campaign{}] prepared state {} -> {} ({:.0f} s)\n", ranks > 1 ? fmt::format(" rank {}", rank) : "", s.name, s.checkpoint,
