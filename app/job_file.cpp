@@ -185,6 +185,8 @@ kind = "envelope"
 [oedometer]
 points = [31.5e6]
 rate = 80.0
+[probe]
+energy_ledger = true
 )";
 
 const char* kDefaultHeader = R"(# crushprobe default job: the paper's point A (§4.2) on the small specimen. The small specimen (paper
@@ -192,7 +194,9 @@ const char* kDefaultHeader = R"(# crushprobe default job: the paper's point A (�
 # to sigma_z = 31.5 MPa (point A: the leg stops exactly there and the state is held until no grain has broken
 # for 20000 steps), and probed: 16 stress directions + DC x 3 models (reference, non-crushable, elastic;
 # paper §3.2), |ds| = 1 % of sigma_1 (Table 4's convention). Writes the envelope table (CSV + HDF5), its fits,
-# its plot, the per-probe crushing events and the proximity spectrum at A. About 12 minutes on 2 cores.
+# its plot, the per-probe crushing events and the proximity spectrum at A, and the energy balance of every
+# probe (probe.energy_ledger: work, stored energy, dissipation by sliding, damping and crushing, closure).
+# About 12 minutes on 2 cores.
 # mu, sigma_lim0 and var: Table 1 of the paper is unknown; calibrated together to its Table 2 (mid specimen,
 # 10397 grains, A-B-C) with `crushprobe calibrate verification/calibration/calib_table2_mid.toml`
 # (verification/calibration/README.md). G and nu are first guesses the calibration kept.

@@ -576,6 +576,24 @@ int run_job_phases(const JobConfig& c, Simulation& sim, HistoryWriter& hist, std
   }
   fmt::print("per probe (alpha: events / |de|/|de_e|, ! = flagged):{}\n", per);
   fmt::print("crushing events in reference probes: {}; probes flagged (not equilibrated, overshoot, mass lost > 0.1 %, > 1 % of grains broken): {}\n", ev, flagged);
+  // The energy ledger (probe.energy_ledger; solver/energy.hpp): per model, the largest closure error of its probes
+  // relative to their boundary work, and the dissipation by mechanism summed over the directions.
+  if (!env.probes.empty() && env.probes[0].ref.has_energy) {
+    const char* mname[3] = {"reference", "non-crushable", "elastic"};
+    for (int m = 0; m < 3; ++m) {
+      double worst = 0, fr = 0, dm = 0, cr = 0, w = 0, worst_alpha = 0;
+      for (const auto& p : env.probes) {
+        const ProbeResult& r = m == 0 ? p.ref : m == 1 ? p.ep : p.el;
+        if (!r.has_energy) continue;
+        const double cl = std::abs(r.energy.closure_relative());
+        if (!(cl <= worst)) worst = cl, worst_alpha = r.alpha_deg;
+        fr += r.energy.friction, dm += r.energy.damping, cr += r.energy.crushing, w += std::abs(r.energy.work);
+      }
+      fmt::print("energy ({}): closure error at most {:.3f} % of the boundary work (alpha {:.1f} deg); over the {} directions "
+                 "sum |W| {:.4e} J, dissipated by sliding {:.4e} J, damping {:.4e} J, crushing {:.4e} J\n",
+                 mname[m], 100 * worst, worst_alpha, env.probes.size(), w, fr, dm, cr);
+    }
+  }
   const size_t nprobes = 3 * env.probes.size();
   fmt::print("{} probes in {:.1f} s ({:.2f} s per probe); total wall-clock {:.1f} s\n", nprobes, now_s() - tp,
              (now_s() - tp) / nprobes, now_s() - t0);

@@ -215,6 +215,8 @@ Section<ProbeSpec> probe() {
       {"strain_rate_tol", "-", gt(0), "equilibrium: strain change per check relative to the probe's strain",
        field(&ProbeSpec::strain_rate_tol)},
       {"check_interval", "steps", ge(1), "steps between equilibrium checks", field(&ProbeSpec::check_interval)},
+      {"energy_ledger", "", any(), "energy balance of every probe (boundary work, stored, kinetic, sliding, damping, crushing, "
+       "closure: solver/energy.hpp); observes only, the probes are bit-identical either way", field(&ProbeSpec::energy_ledger)},
   };
   // A relative probe of |ds| >= the stress it is a fraction of would pull an unloading probe into tension.
   s.check = [](ProbeSpec& p, Document& d, const std::string& path) {

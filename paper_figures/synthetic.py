@@ -64,6 +64,19 @@ def toy_envelope(ndir=16, loading_deg=45.0, scale=1.0, nan_row=False):
         cols["equilibrated_" + tag] = np.ones(ndir)
         cols["overshoot_" + tag] = np.zeros(ndir)
         cols["steps_" + tag] = 4500 + 100 * events[tag]
+    # The energy ledger's columns (probe.energy_ledger): a toy balance that closes to 1e-4.
+    work = {"ref": 3e-6 * (1 + load), "ep": 1e-6 * (1 + load), "e": 0.8e-6 * load}
+    for tag in ("ref", "ep", "e"):
+        w = work[tag]
+        fr = 0.2 * np.abs(w) * (tag != "e")
+        dm = 0.1 * np.abs(w)
+        cr = events[tag] * 1e-7
+        dE = w - fr - dm - cr
+        for name, v in (("work", w), ("d_elastic", dE), ("d_kinetic", 0 * w), ("friction", fr), ("damping", dm),
+                        ("crushing", cr), ("tangential_history", 0 * w), ("dissipated", fr + dm + cr),
+                        ("efficiency", dE / w), ("closure", 1e-4 + 0 * w)):
+            cols[name + "_" + tag] = v
+    cols["dissipated_pc"] = cols["dissipated_ref"] - cols["dissipated_ep"]
     cols["de_r_pu"], cols["de_z_pu"] = pu_rz[:, 0], pu_rz[:, 1]
     cols["de_r_pc"], cols["de_z_pc"] = pc_rz[:, 0], pc_rz[:, 1]
     if nan_row:  # a probe that failed: crushprobe writes nan

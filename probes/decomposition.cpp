@@ -1,9 +1,13 @@
 #include "probes/decomposition.hpp"
 
+#include <algorithm>
+#include <cmath>
+
 namespace cp {
 
 ProbeColumns ProbeColumns::of(const ProbeResult& r) {
-  return {r.dstrain, (double)r.crush_events, r.mass_lost_fraction, (double)r.equilibrated, (double)r.overshoot, (double)r.steps};
+  return {r.dstrain, (double)r.crush_events, r.mass_lost_fraction, (double)r.equilibrated, (double)r.overshoot, (double)r.steps,
+          r.has_energy, r.energy};
 }
 
 void add_model_columns(ResultsTable& t, const std::string& tag, const std::vector<ProbeColumns>& rows) {
@@ -22,6 +26,18 @@ void add_model_columns(ResultsTable& t, const std::string& tag, const std::vecto
   col("equilibrated_" + tag, [](const ProbeColumns& p) { return p.equilibrated; });
   col("overshoot_" + tag, [](const ProbeColumns& p) { return p.overshoot; });
   col("steps_" + tag, [](const ProbeColumns& p) { return p.steps; });
+  if (rows.empty() || !std::all_of(rows.begin(), rows.end(), [](const ProbeColumns& p) { return p.has_energy; })) return;
+  col("work_" + tag, [](const ProbeColumns& p) { return p.energy.work; });
+  col("d_elastic_" + tag, [](const ProbeColumns& p) { return p.energy.d_elastic; });
+  col("d_kinetic_" + tag, [](const ProbeColumns& p) { return p.energy.d_kinetic; });
+  col("friction_" + tag, [](const ProbeColumns& p) { return p.energy.friction; });
+  col("damping_" + tag, [](const ProbeColumns& p) { return p.energy.damping; });
+  col("crushing_" + tag, [](const ProbeColumns& p) { return p.energy.crushing; });
+  col("tangential_history_" + tag, [](const ProbeColumns& p) { return p.energy.tangential_history; });
+  col("dissipated_" + tag, [](const ProbeColumns& p) { return p.energy.dissipated(); });
+  // The share of the boundary work stored as recoverable (elastic) energy.
+  col("efficiency_" + tag, [](const ProbeColumns& p) { return p.energy.work != 0 ? p.energy.d_elastic / p.energy.work : NAN; });
+  col("closure_" + tag, [](const ProbeColumns& p) { return p.energy.closure_relative(); });
 }
 
 void add_difference_columns(ResultsTable& t, const std::string& name, const std::vector<std::array<double, 3>>& a,

@@ -194,6 +194,13 @@ ResultsTable Envelope::table() const {
   col("de_ratio_ref_e", [&](const ParallelProbe& p) { return norm(p.el.dstrain) > 0 ? norm(p.ref.dstrain) / norm(p.el.dstrain) : NAN; });
   col("events_fraction_ref", [&](const ParallelProbe& p) { return grains ? (double)p.ref.crush_events / grains : 0.0; });
   col("avalanche_ref", [&](const ParallelProbe& p) { return (double)(grains && p.ref.crush_events > 0.01 * grains); });
+  // Energy by mechanism (issue 17; paper §5 "no attempt has been made to evaluate the energy balance"): the
+  // dissipation the crushing causes, reference minus non-crushable (the decomposition of eq 16 applied to the
+  // dissipated energy: it includes the extra sliding and damping that the breakages set off).
+  const bool energy = !probes.empty() && std::all_of(probes.begin(), probes.end(), [](const ParallelProbe& p) {
+    return p.ref.has_energy && p.ep.has_energy;
+  });
+  if (energy) col("dissipated_pc", [](const ParallelProbe& p) { return p.ref.energy.dissipated() - p.ep.energy.dissipated(); });
   t.attrs["angle_convention"] = probes.empty() ? "" : probes[0].ref.convention +
                                 " (rendulic: alpha = atan(dz/dr), dr = sqrt(2) dx, paper eqs 9-10; xz: atan(dz/dx))";
   t.attrs["strain_sign"] = "compression positive";

@@ -130,7 +130,12 @@ ProbeResult run_probe(const Simulation& start, const ProbeSpec& spec, ModelMode 
   const double mass0 = solid_mass(sim);  // true masses (no density scaling), as the crushing bookkeeping
   std::array<double, 3> to;
   for (int a = 0; a < 3; ++a) to[a] = s0.stress[a] + r.dsigma[a];
+  if (spec.energy_ledger) sim.set_energy_ledger(true);
   drive_stress_path(sim, spec, s0.stress, to, dnorm, r);
+  if (spec.energy_ledger) {
+    r.has_energy = true;
+    r.energy = sim.energy_since_start();
+  }
   if (frames) {
     frames->snapshot(sim);
     if (hook) frames->write_events(std::vector<CrushEvent>(hook->events().begin() + std::min(ids0, hook->events().size()), hook->events().end()));

@@ -30,6 +30,9 @@ struct ProbeSpec {
   // Outputs (issue 16): a progress line every heartbeat_s seconds of wall-clock while the probe runs (0 = none),
   // so that no long probe is silent; frames of the probe (solver/io/frames.hpp) into frames_dir when any.
   double heartbeat_s = 0;
+  // The energy ledger of the probe (solver/energy.hpp): boundary work, stored and kinetic energy, dissipation by
+  // sliding, damping and crushing, closure. It only observes (bit-identical either way).
+  bool energy_ledger = false;
   FrameSpec frames;
   std::string frames_dir;
 };
@@ -54,6 +57,8 @@ struct ProbeResult {
   std::vector<std::array<double, 5>> history;  // (time, sx, sy, sz, events so far) for Fig. 13-type plots
   std::vector<uint64_t> crushed_ids;  // mother ids of the grains that broke during the probe, in order
   std::vector<CrushEvent> crush_log;  // the breakage events of the probe, in order (Fig. 12); steps from its start
+  bool has_energy = false;            // spec.energy_ledger: the probe's energy balance (both stages)
+  EnergyBalance energy;
 };
 
 std::array<double, 3> probe_increment(const ProbeSpec& p, const State& s);

@@ -95,6 +95,11 @@ void save_probe(const std::string& path, const ProbeResult& r) {
   for (const uint64_t id : r.crushed_ids) s += fmt::format("{}\n", id);
   s += fmt::format("crush_log {}\n", r.crush_log.size());
   for (const CrushEvent& e : r.crush_log) s += event_line(e);
+  if (r.has_energy) {  // the energy ledger (only when it ran: records without it read as before)
+    const EnergyBalance& e = r.energy;
+    s += fmt::format("energy {} {} {} {} {} {} {} {} {}\n", num(e.work), num(e.body_work), num(e.tangential_history),
+                     num(e.d_elastic), num(e.d_kinetic), num(e.friction), num(e.damping), num(e.crushing), e.steps);
+  }
   s += "end\n";
   io::write_text_atomic(path, s, "probe record");
 }
@@ -134,7 +139,16 @@ bool load_probe(const std::string& path, ProbeResult& out) {
   rd.expect("crush_log");
   r.crush_log.resize(rd.u());
   for (CrushEvent& e : r.crush_log) e = read_event(rd);
-  rd.expect("end");
+  std::string w = rd.word();
+  if (w == "energy") {
+    EnergyBalance& e = r.energy;
+    r.has_energy = true;
+    for (double* v : {&e.work, &e.body_work, &e.tangential_history, &e.d_elastic, &e.d_kinetic, &e.friction, &e.damping, &e.crushing})
+      *v = rd.d();
+    e.steps = rd.u();
+    w = rd.word();
+  }
+  if (w != "end") throw InputError(path + ": probe record: expected 'end', found '" + w + "'");
   out = std::move(r);
   return true;
 }

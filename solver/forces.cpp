@@ -7,23 +7,14 @@
 #include <limits>
 #include <numeric>
 
+#include "solver/damping.hpp"
 #include "solver/parallel.hpp"
 
 namespace cp {
 
-static inline double sgn(double v) { return (v > 0) - (v < 0); }
-
-// Cundall local non-viscous damping, per degree of freedom: F_d = -delta |F| sign(v) (Cundall 1987), with the
-// half-step velocities (PFC centred differences) or, at a LAMMPS start, the full-step ones.
-static inline void cundall_damping(Vec3& F, Vec3& T, const Vec3& v, const Vec3& w, double delta) {
-  for (int c = 0; c < 3; ++c) {
-    F[c] -= delta * std::abs(F[c]) * sgn(v[c]);
-    T[c] -= delta * std::abs(T[c]) * sgn(w[c]);
-  }
-}
-
 void Simulation::forces_and_integrate(bool integrate, bool update_history) {
   if (need_rebuild_ || pstart_.size() != p.size() + 1) build_neighbours();
+  if (energy_on_ && integrate) energy_before_step();  // after the build: it may have reordered the grains
   const size_t n = p.size(), nw = wk_.size();
   const double dt_ = dt;
   if (!law_ || law_->key != prm.contact_law) law_ = &contact_law(prm.contact_law);
@@ -47,20 +38,26 @@ void Simulation::forces_and_integrate(bool integrate, bool update_history) {
   const double delta = prm.damping, h = dt, gz = prm.gravity, ds = prm.density_scale;
   double maxd2 = 0;
   constexpr size_t kOwnerChunk = 64;
-  const PairKernel kernel = law.kernel[(int)kernel_isa_][nm == 1][update_history];
-  const WallKernel wall_loop = law.wall_loop[update_history];
+  // The energy ledger's copies while it is on (they also store per-contact energies; solver/energy.hpp).
+  const bool energy = energy_on_ && update_history;
+  if (energy) {
+    pen_.resize(4 * pi_.size());
+    wen_.resize(4 * wk_.size());
+  }
+  const PairKernel kernel = energy ? law.energy_kernel[(int)kernel_isa_][nm == 1] : law.kernel[(int)kernel_isa_][nm == 1][update_history];
+  const WallKernel wall_loop = energy ? law.energy_wall_loop : law.wall_loop[update_history];
   static_assert(sizeof(InContrib) == 6 * sizeof(double));
   static_assert(sizeof(LawParams) == 3 * sizeof(double));  // read as triples
   static_assert(sizeof(Vec3) == 3 * sizeof(double));
   const PairKernelArgs ka{pi_.data(), pj_.data(), p.x.data()->data(), p.v.data()->data(), p.w.data()->data(), p.r.data(), p.mat.data(), pp_.data(), nm, dt_,
-                          pshear_.data()->data()};
+                          pshear_.data()->data(), energy ? pen_.data() : nullptr};
   const WallSet& ws = wall_set;
   Vec3* const whist[6] = {wall_shear[0].data(), wall_shear[1].data(), wall_shear[2].data(),
                           wall_shear[3].data(), wall_shear[4].data(), wall_shear[5].data()};
   const WallKernelArgs wka{wk_.data(), wwl_.data(), p.x.data(), p.v.data(), p.w.data(), p.r.data(), p.mat.data(),
                            wp_.data(), wnrm.data(), wvel.data(), wall_pos.data(), ws.nearer_only.data(),
                            ws.touch_at_zero.data(), whist, dt_, wf_.data(), wt_.data(), wfn_.data(), wkn_.data(),
-                           wover_.data(), wtouch_.data(), wslide_.data()};
+                           wover_.data(), wtouch_.data(), wslide_.data(), energy ? wen_.data() : nullptr};
   const bool ext = (bool)external_force;
   const double t_now = time;
 #ifdef _OPENMP
@@ -168,6 +165,7 @@ void Simulation::setup_forces() { forces_and_integrate(false, false); }
 // The integration loop of forces_and_integrate() on its own, with the forces of the last evaluation: the
 // same arithmetic, so compute_forces() + advance() gives the bits of step().
 void Simulation::advance() {
+  if (energy_on_) energy_before_step();
   const size_t n = p.size();
   const double delta = prm.damping, h = dt;
   double maxd2 = 0;
@@ -183,6 +181,7 @@ void Simulation::advance() {
   if (maxd2 > 0.25 * skin_ * skin_) need_rebuild_ = true;
   forces_current_ = false;
   servo_and_move_walls();
+  if (energy_on_) energy_after_step();
   ++step_count;
   time += dt;
   if (hook) hook->after_step(*this);

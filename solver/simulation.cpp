@@ -134,8 +134,9 @@ void Simulation::reset_reference_lengths() {
 }
 
 void Simulation::step() {
-  forces_and_integrate(true);
+  forces_and_integrate(true);  // (the energy ledger takes the state before the step in there, after any rebuild)
   servo_and_move_walls();
+  if (energy_on_) energy_after_step();
   ++step_count;
   time += dt;
   if (hook) hook->after_step(*this);

@@ -11,6 +11,7 @@
 
 #include "solver/contact/hertz_mindlin.hpp"
 #include "solver/contact/registry.hpp"
+#include "solver/energy.hpp"
 #include "solver/guards.hpp"
 #include "solver/material.hpp"
 #include "solver/particles.hpp"
@@ -122,6 +123,10 @@ struct StageResult {
   double stop_value = 0;            // stress of stop_axis at the step the stop stress was reached
   uint64_t last_event_step = 0;     // stage step of the last hook event (0: none)
   bool avalanche = false;           // stopped by Stage::max_particles
+  // While the energy ledger is on (Simulation::set_energy_ledger): the balance over this stage's steps (from the
+  // ledger's first step when it started within the stage).
+  bool has_energy = false;
+  EnergyBalance energy;
 };
 
 // A hook run at the end of every step (after integration), with the forces of that step still available
@@ -283,6 +288,14 @@ class Simulation {
         if (wfn_[c] > 0) fn(WallContactView{wk_[c], wl, wfn_[c], wover_[c]});
   }
 
+  // The energy ledger (solver/energy.hpp): off by default. It only observes (a run is bit-identical either way);
+  // switching it on (again) restarts it: the next step takes the state, flows count from the step after.
+  void set_energy_ledger(bool on);
+  bool energy_ledger() const { return energy_on_; }
+  const EnergyTotals& energy() const { return energy_; }
+  // The balance from the state the ledger took at its first step to the last step (solver/energy.hpp).
+  EnergyBalance energy_since_start() const { return energy_balance(energy_start_, energy_); }
+
   double effective_mu(int mat) const;
   double mass(size_t k) const { return mass_[k]; }
   double inertia(size_t k) const { return inertia_[k]; }
@@ -306,6 +319,19 @@ class Simulation {
   void forces_and_integrate(bool integrate, bool update_history = true);
   void servo_and_move_walls();
   KernelIsa kernel_isa_ = best_kernel_isa();
+  // Energy ledger (energy.cpp): the totals, the state before the step, the per-contact energies of the last
+  // evaluation (4 per pair / wall entry, the law's en[4]) and the ids of fragments not yet evaluated.
+  void energy_before_step();
+  void energy_after_step();
+  void energy_remove(const std::vector<char>& dead);
+  void energy_add(size_t first, size_t count);
+  bool energy_on_ = false;
+  bool energy_started_ = false;
+  EnergyTotals energy_, energy_start_;
+  std::vector<Vec3> energy_v_, energy_w_;
+  std::array<double, 6> energy_wall_pos_{}, energy_wall_move_{};
+  std::vector<double> pen_, wen_;
+  std::vector<uint64_t> energy_fresh_;
   bool need_rebuild_ = true;
   bool topology_changed_ = true;
   uint64_t rebuilds_ = 0;

@@ -23,6 +23,12 @@ StageResult Simulation::run_stage(const Stage& st, const std::function<void(cons
   control = st.axis;
   const uint64_t check = std::max<uint64_t>(1, st.check_interval);
   uint64_t events_seen = hook ? hook->event_count() : 0;
+  const bool energy_started0 = energy_started_;
+  const EnergyTotals energy0 = energy_;
+  auto energy_of_stage = [&] {
+    r.has_energy = energy_on_ && energy_started_;
+    if (r.has_energy) r.energy = energy_balance(energy_started0 ? energy0 : energy_start_, energy_);
+  };
   // Guards (solver/guards.hpp): the state is checked at every completion check; the last state that passed is
   // copied at most every guard.snapshot_steps steps, so that a fault can hand it over.
   std::shared_ptr<Simulation> good;
@@ -140,6 +146,7 @@ StageResult Simulation::run_stage(const Stage& st, const std::function<void(cons
   max_rate_override = -1;
   for (int a = 0; a < 3; ++a) control[a] = AxisControl{};  // walls stop between stages
   wall_vel.fill(0);
+  energy_of_stage();
   return r;
 }
 

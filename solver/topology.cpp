@@ -17,6 +17,7 @@ void Simulation::replace_particles(const std::vector<uint64_t>& dead_ids, const 
   std::sort(gone.begin(), gone.end());
   std::vector<char> dead(n0, 0);
   for (size_t k = 0; k < n0; ++k) dead[k] = std::binary_search(gone.begin(), gone.end(), p.id[k]);
+  if (energy_on_) energy_remove(dead);  // the ledger: the stored and kinetic energy the dead grains take away
   p.compact(dead);
   const size_t base = p.size();
   p.resize(base + fragments.size());
@@ -37,6 +38,7 @@ void Simulation::replace_particles(const std::vector<uint64_t>& dead_ids, const 
     init();
     prm.skin = skin_prm;
   }
+  if (energy_on_) energy_add(base, fragments.size());  // and what the fragments bring back
   mark_topology_changed();
   double rmin = std::numeric_limits<double>::infinity();
   for (size_t k = 0; k < p.size(); ++k) rmin = std::min(rmin, p.r[k]);

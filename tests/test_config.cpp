@@ -68,10 +68,15 @@ TEST(Config, EmbeddedDefaultParses) {
   EXPECT_TRUE(c.warnings.empty());
 }
 
-// The default job generated from the schema is the one embedded before it (ee6f821): every key has the same value.
+// The default job generated from the schema is the one embedded before it (ee6f821): every key has the same value,
+// but for probe.energy_ledger, which issue 17 switched on in the default job (it observes only: same probes).
 TEST(Config, DefaultJobIsTheOneItWas) {
   const fs::path old = fs::path(CRUSHPROBE_SOURCE_DIR) / "tests/golden/default_job_ee6f821.toml";
-  const JobConfig a = parse_job_file(slurp(old), old.string()), b = parse_job_file(default_config_text(), "<embedded default>");
+  JobConfig a = parse_job_file(slurp(old), old.string());
+  const JobConfig b = parse_job_file(default_config_text(), "<embedded default>");
+  EXPECT_FALSE(a.envelope.probe.energy_ledger);
+  EXPECT_TRUE(b.envelope.probe.energy_ledger);
+  a.envelope.probe.energy_ledger = true;
   EXPECT_EQ(dump_values(a), dump_values(b));
   EXPECT_EQ(dump_values(b), dump_values(parse_job_file(dump_values(b), "round trip")));  // the template reads back to itself
 }

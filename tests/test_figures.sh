@@ -24,6 +24,7 @@ export MPLBACKEND=Agg MPLCONFIGDIR="$T/mpl"
 "$PY" "$FIG/plot_oedometer.py" "$T/mid/oedometer_path.csv" --void-ratio -o "$T/oedometer_e.png"; png "$T/oedometer_e.png"
 "$PY" "$FIG/plot_campaign.py" "$T/tables" "$T/campaign.png" --cols 2 --same-scale; png "$T/campaign.png"
 
+"$PY" "$FIG/plot_energy.py" "$T/env/envelope.csv" "$T/energy.png"; png "$T/energy.png"
 "$PY" "$FIG/plot_crushing_events.py" "$T/env/probe_crushing_events.csv" "$T/events.png"; png "$T/events.png"
 "$PY" "$FIG/plot_probe_history.py" "$T/env/probe_histories.csv" "$T/env/probe_histories.csv" "$T/history.png" \
   --label mid --label large; png "$T/history.png"

@@ -48,9 +48,14 @@ struct HertzMindlin {
   // vectorise it across contacts; evaluate() below is the same code, hence bit-identical results.
   // In: unit normal n, overlap U > 0, R*, relative contact velocity vr, old shear s0, parameters.
   // Out: new shear s (also the tangential force), normal force fn, secant k_N; returns "sliding".
+  // kEnergy (the energy ledger, solver/energy.hpp; the kernel is instantiated apart, so the solver's default loop
+  // is unchanged): en[4] = {normal elastic energy, tangential spring energy, energy of the old (rotated) shear
+  // force at the new stiffness, energy removed by the Coulomb cap}; the force, history and flag are the same bits.
+  template <bool kEnergy = false>
   [[gnu::always_inline]] static inline bool lanes(const double n[3], double U, double Rstar, const double vr[3],
                                                   const double s0[3], double Estar, double Gstar, double mu,
-                                                  double dt, double s[3], double& fn, double& kn) {
+                                                  double dt, double s[3], double& fn, double& kn,
+                                                  double* en = nullptr) {
     const double a = std::sqrt(Rstar * U);   // Hertz contact radius
     kn = (4.0 / 3.0) * Estar * a;            // secant k_N (eq 3)
     fn = kn * U;
@@ -72,6 +77,24 @@ struct HertzMindlin {
     const bool sliding = sn2 > cap * cap;
     const double scale = (sliding ? cap : 1.0) / std::sqrt(sliding ? sn2 : 1.0);
     for (int c = 0; c < 3; ++c) s[c] *= scale;
+    if constexpr (kEnergy) {
+      // Stored energies of the contact (non-contact lanes, U = 0, give finite zeros: ks is replaced by 1).
+      //  normal: W_n = int_0^U F_n dU = 8/15 E* sqrt(R*) U^{5/2} = 2/5 F_n U (Hertz, F_n = 4/3 E* sqrt(R*) U^{3/2});
+      //  tangential: the spring of the incremental law, W_t = |F_t|^2 / (2 k_s) with k_s = 8 G* a (eq 4);
+      //  the Coulomb cap scales the trial force F_tr back to mu F_n: the slider dissipates mu F_n x slip, with the
+      //  slip of the step (|F_tr| - mu F_n) / k_s. (The spring energy between the trial and the capped force,
+      //  (|F_tr|^2 - (mu F_n)^2) / (2 k_s), exceeds it by k_s slip^2 / 2, work that no grain does: the trial force
+      //  is never applied. In steady sliding mu F_n x slip is exactly the work of the applied forces.)
+      const double inv2k = 0.5 / (ks > 0.0 ? ks : 1.0);
+      const double srot2 = turn ? s_old2 : s2;  // |old shear force| after the rotation into the tangent plane
+      en[0] = 0.4 * fn * U;
+      en[1] = (s[0] * s[0] + s[1] * s[1] + s[2] * s[2]) * inv2k;
+      en[2] = srot2 * inv2k;
+      // (sqrt of selected operands, then a select: a sqrt inside the select made the loop branch, unvectorised)
+      const double trial = std::sqrt(sliding ? sn2 : 1.0);
+      const double excess = sliding ? trial - cap : 0.0;
+      en[3] = cap * excess * (2.0 * inv2k);
+    }
     return sliding;
   }
 
@@ -101,11 +124,13 @@ struct HertzMindlin {
   }
 
   // The pair kernel's call: slip velocity at the branch lengths l = r - U/2 (PFC), then lanes().
-  template <bool kUpdate>
+  // kEnergy (kUpdate only): en[4] as lanes().
+  template <bool kUpdate, bool kEnergy = false>
   [[gnu::always_inline]] static inline bool pair(const double n[3], double U, double ri, double rj, double Rstar,
                                                  const double dv[3], const double wi[3], const double wj[3],
                                                  const double h0[3], double Estar, double Gstar, double mu,
-                                                 double dt, double h[3], double ft[3], double& fn, double& kn) {
+                                                 double dt, double h[3], double ft[3], double& fn, double& kn,
+                                                 double* en = nullptr) {
     bool sl;
     if constexpr (kUpdate) {
       const double li = ri - 0.5 * U, lj = rj - 0.5 * U;  // branch lengths to the contact point
@@ -114,7 +139,7 @@ struct HertzMindlin {
       const double cxn[3] = {c[1] * n[2] - c[2] * n[1], c[2] * n[0] - c[0] * n[2], c[0] * n[1] - c[1] * n[0]};
       double vr[3];
       for (int a = 0; a < 3; ++a) vr[a] = dv[a] - cxn[a];
-      sl = lanes(n, U, Rstar, vr, h0, Estar, Gstar, mu, dt, h, fn, kn);
+      sl = lanes<kEnergy>(n, U, Rstar, vr, h0, Estar, Gstar, mu, dt, h, fn, kn, en);
     } else {
       sl = lanes_setup(U, Rstar, h0, Estar, mu, h, fn, kn);
     }
@@ -123,8 +148,9 @@ struct HertzMindlin {
   }
 
   // Grain-wall: R* = R (flat rigid wall), branch length l = R - U/2 for the slip velocity and the torque.
-  template <bool kUpdate>
-  [[gnu::always_inline]] static inline void wall(const WallIn& in, const double* prm, double dt, WallOut& out) {
+  template <bool kUpdate, bool kEnergy = false>
+  [[gnu::always_inline]] static inline void wall(const WallIn& in, const double* prm, double dt, WallOut& out,
+                                                 double* en = nullptr) {
     const Params p{prm[0], prm[1], prm[2]};
     const double l = in.R - 0.5 * in.U;
     Result res;
@@ -134,7 +160,7 @@ struct HertzMindlin {
       g.overlap = in.U;
       g.Rstar = in.R;
       g.vrel = in.dv - (l * in.w).cross(g.n);
-      res = evaluate(g, in.h0, p, dt);
+      res = evaluate<kEnergy>(g, in.h0, p, dt, en);
     } else {
       double s[3], kn;
       res.sliding = lanes_setup(in.U, in.R, in.h0.data(), p.Estar, p.mu, s, res.fn, kn);
@@ -150,11 +176,12 @@ struct HertzMindlin {
     out.sliding = res.sliding;
   }
 
-  static Result evaluate(const Geometry& g, const Vec3& shear_old, const Params& p, double dt) {
+  template <bool kEnergy = false>
+  static Result evaluate(const Geometry& g, const Vec3& shear_old, const Params& p, double dt, double* en = nullptr) {
     Result r;
     double s[3], kn;
-    r.sliding = lanes(g.n.data(), g.overlap, g.Rstar, g.vrel.data(), shear_old.data(), p.Estar, p.Gstar, p.mu, dt,
-                      s, r.fn, kn);
+    r.sliding = lanes<kEnergy>(g.n.data(), g.overlap, g.Rstar, g.vrel.data(), shear_old.data(), p.Estar, p.Gstar,
+                               p.mu, dt, s, r.fn, kn, en);
     r.kn_tangent = 1.5 * kn;
     r.shear = Vec3(s[0], s[1], s[2]);
     r.force = r.fn * g.n + r.shear;

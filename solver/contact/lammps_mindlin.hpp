@@ -42,10 +42,13 @@ struct LammpsMindlinLaw {
 
   // The tangential part shared by pairs and walls, from the slip velocity vtr onwards (LAMMPS order).
   // In: n, F_n, a, old history h0, k_t coefficient, mu; out: h, F_t; returns "sliding".
-  template <bool kUpdate>
+  // kEnergy (the energy ledger): en[1..3] = tangential spring energy |F_t|^2 / (2 k_t), that of the old (rotated)
+  // history at the new k_t, and the energy the Coulomb cap dissipates, mu F_n (|F_tr| - mu F_n) / k_t, as in
+  // hertz_mindlin.hpp; the caller sets en[0].
+  template <bool kUpdate, bool kEnergy = false>
   [[gnu::always_inline]] static inline bool tangential(const double n[3], double fn, double a, const double vtr[3],
                                                        const double h0[3], double ktc, double mu, double dt,
-                                                       double h[3], double fs[3]) {
+                                                       double h[3], double fs[3], double* en = nullptr) {
     const double Fscrit = mu * std::abs(fn);
     const double kt = ktc * a;
     for (int c = 0; c < 3; ++c) h[c] = h0[c];
@@ -59,6 +62,10 @@ struct LammpsMindlinLaw {
       const double prjmag = std::sqrt(p[0] * p[0] + p[1] * p[1] + p[2] * p[2]);
       const double scalefac = prjmag > 0 ? shrmag / (prjmag > 0 ? prjmag : 1.0) : 0.0;
       for (int c = 0; c < 3; ++c) h[c] = frame ? p[c] * scalefac : h0[c];
+      if constexpr (kEnergy) {  // the rotated old history's force: h (force history) or -k_t h (displacement)
+        const double hr2 = h[0] * h[0] + h[1] * h[1] + h[2] * h[2];
+        en[2] = kForce ? hr2 * (0.5 / (kt > 0 ? kt : 1.0)) : 0.5 * kt * hr2;
+      }
       // Increment: displacement (mindlin) or force (mindlin/force, Thornton et al. 2013 eq 18).
       for (int c = 0; c < 3; ++c) h[c] = kForce ? h[c] - kt * vtr[c] * dt : h[c] + vtr[c] * dt;
     }
@@ -71,14 +78,20 @@ struct LammpsMindlinLaw {
       h[c] = sliding ? (kForce ? capped : -1.0 / ktd * capped) : h[c];
       fs[c] = sliding ? fs[c] * (Fscrit / fsd) : fs[c];
     }
+    if constexpr (kEnergy) {
+      const double inv2k = 0.5 / ktd;
+      en[1] = (fs[0] * fs[0] + fs[1] * fs[1] + fs[2] * fs[2]) * inv2k;
+      en[3] = sliding ? Fscrit * (fsm - Fscrit) / ktd : 0.0;  // mu F_n x slip, slip = (|F_tr| - mu F_n) / k_t
+    }
     return sliding;
   }
 
-  template <bool kUpdate>
+  template <bool kUpdate, bool kEnergy = false>
   [[gnu::always_inline]] static inline bool pair(const double n[3], double U, double ri, double rj, double Rstar,
                                                  const double dv[3], const double wi[3], const double wj[3],
                                                  const double h0[3], double knc, double ktc, double mu, double dt,
-                                                 double h[3], double ft[3], double& fn, double& kn) {
+                                                 double h[3], double ft[3], double& fn, double& kn,
+                                                 double* en = nullptr) {
     const double a = std::sqrt(U * Rstar);  // dR = delta Reff; a = sqrt(dR)
     fn = knc * U * a;                       // Fne = knfac delta; Fne *= a
     kn = knc * a;
@@ -90,12 +103,13 @@ struct LammpsMindlinLaw {
     }
     const double vtr[3] = {vt[0] - (n[2] * wr[1] - n[1] * wr[2]), vt[1] - (n[0] * wr[2] - n[2] * wr[0]),
                            vt[2] - (n[1] * wr[0] - n[0] * wr[1])};
-    return tangential<kUpdate>(n, fn, a, vtr, h0, ktc, mu, dt, h, ft);
+    if constexpr (kEnergy) en[0] = 0.4 * fn * U;  // Hertz: int_0^U F_n dU = 2/5 F_n U
+    return tangential<kUpdate, kEnergy>(n, fn, a, vtr, h0, ktc, mu, dt, h, ft, en);
   }
 
   // fix wall/gran: R* = R, slip arm and torque arm the full radius R.
-  template <bool kUpdate>
-  static void wall(const WallIn& in, const double* prm, double dt, WallOut& out) {
+  template <bool kUpdate, bool kEnergy = false>
+  static void wall(const WallIn& in, const double* prm, double dt, WallOut& out, double* en = nullptr) {
     const double U = in.U, R = in.R;
     const double n[3] = {in.n[0], in.n[1], in.n[2]};
     const double a = std::sqrt(U * R);
@@ -109,7 +123,8 @@ struct LammpsMindlinLaw {
     const double vtr[3] = {vt[0] - (n[2] * wr[1] - n[1] * wr[2]), vt[1] - (n[0] * wr[2] - n[2] * wr[0]),
                            vt[2] - (n[1] * wr[0] - n[0] * wr[1])};
     double h[3], fs[3];
-    out.sliding = tangential<kUpdate>(n, fn, a, vtr, in.h0.data(), prm[1], prm[2], dt, h, fs);
+    if constexpr (kEnergy) en[0] = 0.4 * fn * U;
+    out.sliding = tangential<kUpdate, kEnergy>(n, fn, a, vtr, in.h0.data(), prm[1], prm[2], dt, h, fs, en);
     out.h = Vec3(h[0], h[1], h[2]);
     out.fn = fn;
     out.kn_tangent = 1.5 * prm[0] * a;

@@ -24,11 +24,14 @@ struct PairKernelArgs {
   size_t nm;
   double dt;
   double* hist;  // 3 per pair
+  double* energy = nullptr;  // the energy ledger's kernel only: 4 per pair (the law's en[4]; non-contacts zeros)
 };
 using PairKernel = void (*)(const PairKernelArgs&, size_t k0, size_t k1, double* out);
 
 // kOneMaterial: the pair parameters are the same for every contact (no gathers of materials and parameters).
-template <class Law, bool kOneMaterial, bool kUpdate>
+// kEnergy: the energy ledger's copy (solver/energy.hpp), which also stores the law's per-contact energies; the
+// solver picks it outside the loop only while the ledger is on, so the default copy is the loop as it was.
+template <class Law, bool kOneMaterial, bool kUpdate, bool kEnergy = false>
 [[gnu::always_inline]] inline void pair_kernel_body(const PairKernelArgs& A, size_t k0, size_t k1,
                                                     double* __restrict out) {
   const uint32_t* __restrict pi = A.pi;
@@ -40,6 +43,7 @@ template <class Law, bool kOneMaterial, bool kUpdate>
   const int32_t* __restrict mat = A.mat;
   const double* __restrict pp = A.pp->v;
   double* __restrict hist = A.hist;
+  double* __restrict energy = A.energy;  // (restrict: without it the ledger's copy does not vectorise)
   const uint32_t nm = (uint32_t)A.nm;
   const double dt = A.dt;
 #pragma GCC ivdep
@@ -61,9 +65,9 @@ template <class Law, bool kOneMaterial, bool kUpdate>
     const double wi[3] = {W[bi], W[bi + 1], W[bi + 2]}, wj[3] = {W[bj], W[bj + 1], W[bj + 2]};
     const uint32_t bp = kOneMaterial ? 0 : 3 * ((uint32_t)mat[pi[k]] * nm + (uint32_t)mat[pj[k]]);
     const double h0[3] = {hist[3 * k], hist[3 * k + 1], hist[3 * k + 2]};
-    double h[3], s[3], fn, kn;
-    const bool sl = Law::template pair<kUpdate>(n, U, ri, rj, Rstar, dv, wi, wj, h0, pp[bp], pp[bp + 1], pp[bp + 2],
-                                                dt, h, s, fn, kn);
+    double h[3], s[3], fn, kn, en[4];
+    const bool sl = Law::template pair<kUpdate, kEnergy>(n, U, ri, rj, Rstar, dv, wi, wj, h0, pp[bp], pp[bp + 1],
+                                                         pp[bp + 2], dt, h, s, fn, kn, en);
     const double nxs[3] = {n[1] * s[2] - n[2] * s[1], n[2] * s[0] - n[0] * s[2], n[0] * s[1] - n[1] * s[0]};
     double* o = out + 8 * (k - k0);  // 8 per pair of this chunk: f[3], n x s[3], U, sliding
     for (int a = 0; a < 3; ++a) {
@@ -73,22 +77,24 @@ template <class Law, bool kOneMaterial, bool kUpdate>
     }
     o[6] = U;
     o[7] = (in & sl) ? 1.0 : 0.0;  // sliding (a byte store here would set the vector width by bytes)
+    if constexpr (kEnergy)
+      for (int a = 0; a < 4; ++a) energy[4 * k + a] = in ? en[a] : 0.0;
   }
 }
 
 // One compiled copy per instruction set; the same source, so the same bits (tests/test_invariance.cpp).
-template <class Law, bool kOne, bool kUpdate>
+template <class Law, bool kOne, bool kUpdate, bool kEnergy = false>
 __attribute__((target("avx512f,prefer-vector-width=512"))) void pair_kernel_avx512(const PairKernelArgs& A, size_t k0,
                                                                                       size_t k1, double* out) {
-  pair_kernel_body<Law, kOne, kUpdate>(A, k0, k1, out);
+  pair_kernel_body<Law, kOne, kUpdate, kEnergy>(A, k0, k1, out);
 }
-template <class Law, bool kOne, bool kUpdate>
+template <class Law, bool kOne, bool kUpdate, bool kEnergy = false>
 __attribute__((target("avx2"))) void pair_kernel_avx2(const PairKernelArgs& A, size_t k0, size_t k1, double* out) {
-  pair_kernel_body<Law, kOne, kUpdate>(A, k0, k1, out);
+  pair_kernel_body<Law, kOne, kUpdate, kEnergy>(A, k0, k1, out);
 }
-template <class Law, bool kOne, bool kUpdate>
+template <class Law, bool kOne, bool kUpdate, bool kEnergy = false>
 void pair_kernel_base(const PairKernelArgs& A, size_t k0, size_t k1, double* out) {
-  pair_kernel_body<Law, kOne, kUpdate>(A, k0, k1, out);
+  pair_kernel_body<Law, kOne, kUpdate, kEnergy>(A, k0, k1, out);
 }
 
 }  // namespace cp

@@ -6,20 +6,30 @@
 namespace cp {
 
 namespace {
-template <class Law, bool kOne, bool kUpdate>
+template <class Law, bool kOne, bool kUpdate, bool kEnergy = false>
 constexpr PairKernel kernel_of(int isa) {
-  return isa == 2 ? &pair_kernel_avx512<Law, kOne, kUpdate>
-                  : isa == 1 ? &pair_kernel_avx2<Law, kOne, kUpdate> : &pair_kernel_base<Law, kOne, kUpdate>;
+  return isa == 2 ? &pair_kernel_avx512<Law, kOne, kUpdate, kEnergy>
+                  : isa == 1 ? &pair_kernel_avx2<Law, kOne, kUpdate, kEnergy>
+                             : &pair_kernel_base<Law, kOne, kUpdate, kEnergy>;
 }
 template <class Law>
 constexpr ContactLawRow row(std::string_view key, std::string_view source) {
-  ContactLawRow r{key, source, Law::kHistory, &Law::params, &Law::wall_params, {}, {&Law::template wall<false>,
-                  &Law::template wall<true>}, {&wall_kernel<Law, false>, &wall_kernel<Law, true>}, &Law::normal_force};
+  constexpr WallEval wall_setup = [](const WallIn& in, const double* prm, double dt, WallOut& o) {
+    Law::template wall<false>(in, prm, dt, o);
+  };
+  constexpr WallEval wall_step = [](const WallIn& in, const double* prm, double dt, WallOut& o) {
+    Law::template wall<true>(in, prm, dt, o);
+  };
+  ContactLawRow r{key, source, Law::kHistory, &Law::params, &Law::wall_params, {}, {wall_setup, wall_step},
+                  {&wall_kernel<Law, false>, &wall_kernel<Law, true>}, &Law::normal_force, {},
+                  &wall_kernel<Law, true, true>};
   for (int isa = 0; isa < 3; ++isa) {
     r.kernel[isa][0][0] = kernel_of<Law, false, false>(isa);
     r.kernel[isa][0][1] = kernel_of<Law, false, true>(isa);
     r.kernel[isa][1][0] = kernel_of<Law, true, false>(isa);
     r.kernel[isa][1][1] = kernel_of<Law, true, true>(isa);
+    r.energy_kernel[isa][0] = kernel_of<Law, false, true, true>(isa);
+    r.energy_kernel[isa][1] = kernel_of<Law, true, true, true>(isa);
   }
   return r;
 }

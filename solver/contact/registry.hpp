@@ -25,6 +25,9 @@ struct ContactLawRow {
   WallEval wall[2];            // [update history]: one grain-wall contact (tests, outputs)
   WallKernel wall_loop[2];     // [update history]: the solver's wall loop (wall_kernel.hpp)
   double (*normal_force)(double U, double Rstar, const double* prm);
+  // The energy ledger's copies (solver/energy.hpp; history updated): they also store the per-contact energies.
+  PairKernel energy_kernel[3][2];  // [instruction set][one material]
+  WallKernel energy_wall_loop;
 };
 
 std::span<const ContactLawRow> contact_laws();

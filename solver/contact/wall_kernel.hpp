@@ -33,10 +33,12 @@ struct WallKernelArgs {
   double* wover;
   unsigned char* wtouch;
   unsigned char* wslide;
+  double* energy = nullptr;  // the energy ledger's loop only: 4 per entry (the law's en[4]; non-contacts zeros)
 };
 using WallKernel = void (*)(const WallKernelArgs&, size_t c0, size_t c1);
 
-template <class Law, bool kUpdate>
+// kEnergy: the energy ledger's copy (solver/energy.hpp), picked by the solver only while the ledger is on.
+template <class Law, bool kUpdate, bool kEnergy = false>
 void wall_kernel(const WallKernelArgs& A, size_t c0, size_t c1) {
   for (size_t c = c0; c < c1; ++c) {
     const uint32_t k = A.wk[c];
@@ -56,11 +58,16 @@ void wall_kernel(const WallKernelArgs& A, size_t c0, size_t c1) {
       A.wf[c].setZero();
       A.wt[c].setZero();
       h.setZero();
+      if constexpr (kEnergy)
+        for (int e = 0; e < 4; ++e) A.energy[4 * c + e] = 0.0;
       continue;
     }
     const WallIn in{A.wnrm[wl], U, A.r[k], A.v[k] - A.wvel[wl], A.w[k], h};
     WallOut res;
-    Law::template wall<kUpdate>(in, A.wp[A.mat[k]].v, A.dt, res);
+    double en[4] = {0, 0, 0, 0};
+    Law::template wall<kUpdate, kEnergy>(in, A.wp[A.mat[k]].v, A.dt, res, en);
+    if constexpr (kEnergy)
+      for (int e = 0; e < 4; ++e) A.energy[4 * c + e] = en[e];
     h = res.h;
     A.wf[c] = res.force;
     A.wt[c] = res.torque;

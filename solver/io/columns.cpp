@@ -24,6 +24,18 @@ const std::vector<ColumnInfo>& column_dictionary() {
       {"equilibrated_<m>", "1", true, "1 if the probe ended in equilibrium (stress error and unbalanced force within tolerance)"},
       {"overshoot_<m>", "1", true, "1 if the probe's stress passed its target by more than the stop band"},
       {"steps_<m>", "1", true, "time steps the probe took"},
+      // the energy ledger of the probes (probe.energy_ledger; solver/energy.hpp), per model <m>
+      {"work_<m>", "J", false, "boundary work of the probe: the walls' normal forces times their inward moves, summed per step"},
+      {"d_elastic_<m>", "J", false, "change of the elastic energy stored in the contacts (Hertz 2/5 F_n U + tangential spring |F_t|^2/(2 k_t))"},
+      {"d_kinetic_<m>", "J", false, "change of the kinetic energy (translational + rotational, the integration's masses)"},
+      {"friction_<m>", "J", false, "energy dissipated by sliding: removed by the Coulomb cap at sliding contacts (grains and walls)"},
+      {"damping_<m>", "J", false, "energy removed by the local (Cundall) damping term"},
+      {"crushing_<m>", "J", false, "energy removed by breakages: stored and kinetic energy of the broken grains minus the fragments'"},
+      {"tangential_history_<m>", "J", false, "energy the incremental tangential law creates (+) or destroys (-) at fixed history: k_t "
+                                             "changing with the overlap, contacts opening with a shear force"},
+      {"dissipated_<m>", "J", false, "friction + damping + crushing of model <m>; dissipated_pc: reference minus non-crushable"},
+      {"efficiency_<m>", "-", false, "share of the boundary work stored as elastic energy (d_elastic / work)"},
+      {"closure_<m>", "-", false, "energy closure error (work + tangential_history - d_elastic - d_kinetic - dissipated) / |work|"},
       {"residual_[rz]_<m>", "-", false, "Rendulic residual strain after load and unload (paper §3.2)"},
       {"unload_events_<m>", "1", true, "crushing events during the unloading half of a load-unload probe"},
       // envelope_summary.csv and a campaign's tables/campaign_summary.csv (one row per state x study x component)
