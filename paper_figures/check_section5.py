@@ -15,6 +15,8 @@ import math
 import os
 import sys
 
+import pandas as pd
+
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import crushprobe_io  # noqa: E402
 import figlib  # noqa: E402
@@ -79,10 +81,8 @@ def main():
     for r in rows:
         print(f"| {r[0]:g} | {r[1]} | {r[2]} | {r[3]} | {'yes' if r[4] else 'no'} |")
     out = os.path.join(a.src, "tables", "section5_checks.csv")
-    with open(out, "w", encoding="utf-8") as f:
-        f.write("eta,check,states,numbers,holds\n")
-        for r in rows:
-            f.write(f"{r[0]:g},\"{r[1]}\",\"{r[2]}\",\"{r[3]}\",{int(r[4])}\n")
+    pd.DataFrame([(r[0], r[1], r[2], r[3], int(r[4])) for r in rows], columns=["eta", "check", "states", "numbers", "holds"]).to_csv(
+        out, index=False, float_format="%g")
     n_yes = sum(r[4] for r in rows)
     print(f"\n{n_yes} of {len(rows)} checks hold; written to {out}")
 

@@ -17,6 +17,7 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
+import pandas as pd
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import crushprobe_io
@@ -83,10 +84,8 @@ def main():
     figlib.legend_below(ax, ncol=4)
     figlib.save_png(fig, a.dst, {"Source": a.src, "Title": "paper Fig. 22: plastic flow directions per mechanism"})
     csv = os.path.splitext(a.dst)[0] + ".csv"
-    with open(csv, "w", encoding="utf-8") as f:
-        f.write("state,component,mechanism,flow_rendulic_deg,flow_dilatancy_deg_atan2(dq_dv),flow_scatter_deg\n")
-        for r in rows:
-            f.write(f"{r[0]},{r[1]},{r[2]},{r[3]:.4g},{r[4]:.4g},{r[5]:.3g}\n")
+    pd.DataFrame(rows, columns=["state", "component", "mechanism", "flow_rendulic_deg", "flow_dilatancy_deg_atan2(dq_dv)",
+                                "flow_scatter_deg"]).to_csv(csv, index=False, float_format="%.4g")
     print(f"wrote {a.dst}, {csv}")
 
 

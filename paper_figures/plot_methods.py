@@ -17,6 +17,7 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
+import pandas as pd
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import figlib
@@ -138,10 +139,7 @@ def main():
         plt.close(fig)
 
     path = os.path.join(out, "methods_comparison.csv")
-    with open(path, "w", encoding="utf-8") as f:
-        f.write(",".join(cols) + "\n")
-        for k in range(len(alpha)):
-            f.write(",".join(f"{float(v[k]):.6g}" for v in cols.values()) + "\n")
+    pd.DataFrame(cols).to_csv(path, index=False, float_format="%.6g")
     print(f"wrote {out}/" + ", ".join(n for n, ok in (("fig08_load_unload.png", lu), ("fig09_pure_crushing.png", pure)) if ok)
           + ", methods_comparison.csv")
 

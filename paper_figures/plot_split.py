@@ -16,6 +16,7 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
+import pandas as pd
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import figlib
@@ -84,10 +85,8 @@ def main():
     figlib.save_png(fig, dst, {"Source": " ".join(a.inputs[:-1]), "Title": "paper Fig. 11: post-breakage rules"})
     plt.close(fig)
     csv = os.path.splitext(dst)[0] + ".csv"
-    with open(csv, "w", encoding="utf-8") as f:
-        f.write("split,max_mass_lost_percent,events_total,events_max_probe,flow_pc_deg,max_abs_de_pc\n")
-        for r in rows:
-            f.write(f"{r[0]},{r[1]:.6g},{r[2]},{r[3]},{r[4]:.4g},{r[5]:.6g}\n")
+    pd.DataFrame(rows, columns=["split", "max_mass_lost_percent", "events_total", "events_max_probe", "flow_pc_deg",
+                                "max_abs_de_pc"]).to_csv(csv, index=False, float_format="%.6g")
     print(f"wrote {dst}, {csv}")
 
 

@@ -182,6 +182,8 @@ struct RadialRows {
     const State m = sim.measure();
     const double lost = crush ? crush->mass_lost() : 0.0, p = m.mean_stress();
     const double q = m.stress[2] - 0.5 * (m.stress[0] + m.stress[1]);
+    // q = sz - (sx + sy)/2 (paper §5: the axisymmetric q = s1 - s3, lateral walls averaged); ev = 1 - V/V0 with
+    // e_i = 1 - L_i/L0_i (compression positive, as triaxial.csv)
     const double ev = 1 - (1 - m.strain[0]) * (1 - m.strain[1]) * (1 - m.strain[2]);
     rows.push_back({increment, (double)m.step, p, q, p > 0 ? q / p : 0.0, m.stress[0], m.stress[1], m.stress[2], ev, m.porosity,
                     porosity_mass_conserving(sim, m.porosity, lost), grading_index(sim, lost, gp), (double)m.particles,
