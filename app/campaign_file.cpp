@@ -92,7 +92,8 @@ Section<CampaignFile> probe_section() {
                 {{"directions", "", capped(ge(1), 3600), "directions over 360 deg (the cap: 0.1 deg apart)", plan_field(&Campaign::directions)},
                  {"first_deg", "deg", any(), "the first direction", plan_field(&Campaign::first_deg)},
                  {"models", "", any(), "the tasks of each direction", field(&CampaignFile::models),
-                  {"reference", "noncrushable", "elastic", "load_unload_reference", "load_unload_noncrushable", "pure_crushing"}}});
+                  {"reference", "noncrushable", "elastic", "load_unload_reference", "load_unload_noncrushable", "pure_crushing",
+                   "pure_crushing_probed"}}});
   return s;
 }
 
@@ -156,11 +157,12 @@ void check_campaign(CampaignFile& f, Document& d) {
   c.models.clear();
   for (const std::string& m : f.models)
     for (TaskModel t : {TaskModel::Reference, TaskModel::NonCrushable, TaskModel::Elastic, TaskModel::LoadUnloadReference,
-                        TaskModel::LoadUnloadNonCrushable, TaskModel::PureCrushing})
+                        TaskModel::LoadUnloadNonCrushable, TaskModel::PureCrushing, TaskModel::PureCrushingProbed})
       if (m == to_string(t)) c.models.push_back(t);
   if (c.models.empty()) d.fail("probe.models", "must not be empty");
   for (TaskModel m : c.models)
-    if (m == TaskModel::PureCrushing && !c.crushing.enabled) d.fail("probe.models", "pure_crushing needs a [crushing] section");
+    if ((m == TaskModel::PureCrushing || m == TaskModel::PureCrushingProbed) && !c.crushing.enabled)
+      d.fail("probe.models", std::string(to_string(m)) + " needs a [crushing] section");
   if (d.has("study.split") && !c.crushing.enabled) d.fail("study.split", "needs a [crushing] section");
   if (d.has("study.damping") && d.has("solver.damping"))
     d.fail("study.damping", "contradicts solver.damping (line " + std::to_string(d.line("solver.damping")) + "): give one of them");

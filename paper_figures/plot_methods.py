@@ -4,7 +4,8 @@ Fig. 8, load-unload: the plastic strains left after loading and unloading with c
 (lu_ep); their difference (eq 13, de_pc_lu) against the parallel plastic-crushing strain ref - ep (eq 16), and the
 residual of lu_ep against the parallel plastic-uncrushable strain ep - e.
 Fig. 9, pure crushing: the grains that broke in the reference probe broken at once at constant stress (de_pure);
-ep + pure against the reference probe (eq 15).
+ep + pure against the reference probe (eq 15). With the pure_crushing_probed model (de_pure_probed: the same grains
+broken at the end of the non-crushable probe, under sigma + ds) that variant is drawn beside it.
 Reads the parallel envelope (envelope.csv of an envelope job, or a campaign table with ref, ep, e) and a campaign
 table with the load_unload_reference, load_unload_noncrushable and pure_crushing models of the same state
 (tables/<state>__<study>.csv); directions are matched by angle (the parallel table may hold more).
@@ -62,7 +63,8 @@ def main():
         if not figlib.has(par, f"de_r_{t}"):
             sys.exit(f"{sys.argv[1]}: no de_r_{t}: not a parallel envelope")
     lu = figlib.has(met, "residual_r_lu_ref", "residual_r_lu_ep")
-    pure = figlib.has(met, "de_r_pure")
+    probed = figlib.has(met, "de_r_pure_probed")
+    pure = figlib.has(met, "de_r_pure") or probed
     if not lu and not pure:
         sys.exit(f"{sys.argv[2]}: neither load-unload (residual_r_lu_*) nor pure-crushing (de_r_pure) columns")
     i, j = matched(par, met)
@@ -115,22 +117,29 @@ def main():
         plt.close(fig)
 
     if pure:
-        p = rz(met, "pure")[j]
-        s = ep + p
-        err = norm(ref - s) / np.where(norm(ref) > 0, norm(ref), np.nan)
-        cols.update({"abs_de_ref": norm(ref), "abs_de_ep_plus_pure": norm(s), "eq15_error": err,
-                     "events_pure": met["events_pure"][j] if figlib.has(met, "events_pure") else np.full(len(j), np.nan)})
+        cols["abs_de_ref"] = norm(ref)
+        # variants: (tag, label, marker, colour); the initial-state one first (the columns of older tables)
+        variants = [v for v in (("pure", "pure crushing (initial state)", "x", "k"),
+                                ("pure_probed", r"pure crushing (at $\sigma + \Delta\sigma$)", "+", "tab:green"))
+                    if figlib.has(met, f"de_r_{v[0]}")]
         fig, ax = plt.subplots(1, 2, figsize=(10.5, 4.8))
         a = ax[0]
         a.plot(*closed(ep).T, "^--", color="tab:blue", ms=3, lw=1, label="elasto-plastic (no crushing)")
         a.plot(*closed(ref).T, "s-", color="tab:red", ms=4, lw=1.2, label="reference probe")
-        a.plot(*closed(s).T, "x:", color="k", ms=6, lw=1, label="elasto-plastic + pure crushing")
+        b = ax[1]
+        b.plot(alpha, norm(ref - ep), "o-", color="tab:red", label="parallel: |ref - ep|")
+        for tag, label, mk, colour in variants:
+            p = rz(met, tag)[j]
+            s = ep + p
+            sfx = "" if tag == "pure" else "_probed"
+            cols.update({f"abs_de_ep_plus_{tag}": norm(s), f"eq15_error{sfx}": norm(ref - s) / np.where(norm(ref) > 0, norm(ref), np.nan),
+                         f"dir_de_{tag}_deg": direction(p),
+                         f"events_{tag}": met[f"events_{tag}"][j] if figlib.has(met, f"events_{tag}") else np.full(len(j), np.nan)})
+            a.plot(*closed(s).T, mk + ":", color=colour, ms=6, lw=1, label="elasto-plastic + " + label)
+            b.plot(alpha, norm(p), mk + "--", color=colour, ms=7, label=label)
         figlib.finish_rendulic(a, legend=False)
         a.set_title(r"a) eq 15: $\Delta\varepsilon$ vs $\Delta\varepsilon^{ep} + \Delta\varepsilon^{pc}$ (pure crushing)", fontsize=9)
         figlib.legend_below(a, ncol=2)
-        b = ax[1]
-        b.plot(alpha, norm(ref - ep), "o-", color="tab:red", label="parallel: |ref - ep|")
-        b.plot(alpha, norm(p), "x--", color="k", ms=7, label="pure crushing run")
         b.set_xlim(0, 360), b.set_xticks(range(0, 361, 45)), b.set_xlabel(xlabel)
         figlib.power_label(b, "y", r"$|\Delta\varepsilon^{pc}|$")
         b.set_title("b) plastic-crushing magnitude by the two methods", fontsize=9)

@@ -243,6 +243,7 @@ def write_campaign_outputs(out):
         m[f"residual_r_{tag}"], m[f"residual_z_{tag}"] = 1.02 * res[:, 0], 0.98 * res[:, 1]
         m[f"unload_events_{tag}"] = 0 * res[:, 0]
     m["de_r_pure"], m["de_z_pure"], m["events_pure"] = 0.95 * pc[:, 0], 1.03 * pc[:, 1], cols["events_ref"]
+    m["de_r_pure_probed"], m["de_z_pure_probed"], m["events_pure_probed"] = 1.01 * pc[:, 0], 0.99 * pc[:, 1], cols["events_ref"]
     write_table(os.path.join(out, "camp", "tables", "A__base.csv"), {"study": "base"}, m)
     for split, f in (("57", 0.97), ("delete", 1.05)):
         t = {"alpha_sigma_deg": cols["alpha_sigma_deg"], "de_r_ref": cols["de_r_ep"] + f * pc[:, 0],

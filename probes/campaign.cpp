@@ -35,6 +35,7 @@ const char* to_string(TaskModel m) {
     case TaskModel::LoadUnloadReference: return "load_unload_reference";
     case TaskModel::LoadUnloadNonCrushable: return "load_unload_noncrushable";
     case TaskModel::PureCrushing: return "pure_crushing";
+    case TaskModel::PureCrushingProbed: return "pure_crushing_probed";
   }
   return "?";
 }
@@ -46,6 +47,7 @@ const char* short_tag(TaskModel m) {
     case TaskModel::LoadUnloadReference: return "lu_ref";
     case TaskModel::LoadUnloadNonCrushable: return "lu_ep";
     case TaskModel::PureCrushing: return "pure";
+    case TaskModel::PureCrushingProbed: return "pure_probed";
   }
   return "?";
 }
@@ -159,6 +161,16 @@ TaskResult run_task(const Campaign& c, const CampaignTask& t, const Simulation& 
       const ProbeResult ref = run_probe(start, ps, ModelMode::Reference, hook);
       size_t not_in_state = 0;
       const ProbeResult pc = run_crushing_at_constant_stress(start, ps, cp, ref, &not_in_state);
+      put_probe(r, "", pc);
+      r.values.emplace_back("ref_events", (double)ref.crush_events);
+      r.values.emplace_back("fragments_not_rebroken", (double)not_in_state);
+      break;
+    }
+    case TaskModel::PureCrushingProbed: {
+      // The same grains broken at the end of the non-crushable probe, under sigma + ds (probes/methods.hpp).
+      const ProbeResult ref = run_probe(start, ps, ModelMode::Reference, hook);
+      size_t not_in_state = 0;
+      const ProbeResult pc = run_crushing_after_probe(start, ps, cp, ref, &not_in_state);
       put_probe(r, "", pc);
       r.values.emplace_back("ref_events", (double)ref.crush_events);
       r.values.emplace_back("fragments_not_rebroken", (double)not_in_state);
@@ -400,6 +412,7 @@ double prior_task_cost(TaskModel m, bool crushing, size_t grains, int fragments)
     case TaskModel::LoadUnloadNonCrushable: w = 1.65; break;
     case TaskModel::Reference: w = crushing ? 1.4 * f : 1.25; break;
     case TaskModel::PureCrushing: w = 1.9 * f; break;
+    case TaskModel::PureCrushingProbed: w = (1.9 + 1.25) * f; break;  // pure crushing + a non-crushable probe
     case TaskModel::LoadUnloadReference: w = crushing ? 2.6 * f : 1.65; break;
   }
   return w * (double)std::max<size_t>(grains, 1);
@@ -835,16 +848,17 @@ ResultsTable campaign_table(const Campaign& c, size_t state, size_t study) {
   // Load-unload, eq 13: residual strains with and without crushing.
   if (has(TM::LoadUnloadReference) && has(TM::LoadUnloadNonCrushable))
     add_difference_columns(tab, "pc_lu", vec(TM::LoadUnloadReference, "residual_"), vec(TM::LoadUnloadNonCrushable, "residual_"));
-  // Pure crushing, eq 15: de vs de_ep + de_pc(pure), relative error in the Rendulic plane.
-  if (has(TM::PureCrushing) && has(TM::Reference) && has(TM::NonCrushable)) {
-    const auto ref = vec(TM::Reference, "de_"), ep = vec(TM::NonCrushable, "de_"), pure = vec(TM::PureCrushing, "de_");
-    col("eq15_error", [&](int d) {
-      std::array<double, 3> e;
-      for (int a = 0; a < 3; ++a) e[a] = ref[d][a] - ep[d][a] - pure[d][a];
-      const double nn = Rendulic::of(ref[d]).norm();
-      return nn > 0 ? Rendulic::of(e).norm() / nn : 0.0;
-    });
-  }
+  // Pure crushing, eq 15: de vs de_ep + de_pc(pure), relative error in the Rendulic plane; one column per variant.
+  for (const auto& [m, name] : {std::pair{TM::PureCrushing, "eq15_error"}, std::pair{TM::PureCrushingProbed, "eq15_error_probed"}})
+    if (has(m) && has(TM::Reference) && has(TM::NonCrushable)) {
+      const auto ref = vec(TM::Reference, "de_"), ep = vec(TM::NonCrushable, "de_"), pure = vec(m, "de_");
+      col(name, [&](int d) {
+        std::array<double, 3> e;
+        for (int a = 0; a < 3; ++a) e[a] = ref[d][a] - ep[d][a] - pure[d][a];
+        const double nn = Rendulic::of(ref[d]).norm();
+        return nn > 0 ? Rendulic::of(e).norm() / nn : 0.0;
+      });
+    }
   // Paths relative to the campaign file's folder: tables of copies of one campaign compare byte for byte.
   const fs::path base = fs::absolute(fs::path(c.source)).parent_path();
   tab.attrs["campaign"] = fs::path(c.source).filename().string();
@@ -853,7 +867,10 @@ ResultsTable campaign_table(const Campaign& c, size_t state, size_t study) {
   tab.attrs["study"] = c.studies[study].name;
   tab.attrs["angle_convention"] = c.probe.convention + " (rendulic: alpha = atan(dz/dr), dr = sqrt(2) dx, paper eqs 9-10)";
   tab.attrs["strain_sign"] = "compression positive";
-  tab.attrs["pure_crushing"] = "de_*_pure: strain of the pure-crushing run; eq15_error = |de_ref - de_ep - de_pure| / |de_ref| (Fig. 9c-d)";
+  if (has(TM::PureCrushing))
+    tab.attrs["pure_crushing"] = "de_*_pure: strain of the pure-crushing run; eq15_error = |de_ref - de_ep - de_pure| / |de_ref| (Fig. 9c-d)";
+  if (has(TM::PureCrushingProbed))
+    tab.attrs["pure_crushing_probed"] = "de_*_pure_probed: the same grains broken at the end of the non-crushable probe, sigma + ds held; eq15_error_probed likewise";
   return tab;
 }
 
@@ -888,6 +905,7 @@ ResultsTable campaign_summary(const Campaign& c) {
       if (has(TM::LoadUnloadReference) && has(TM::LoadUnloadNonCrushable))
         comps.push_back({5, "plastic_crushing_load_unload", diff(vec(TM::LoadUnloadReference, "residual_"), vec(TM::LoadUnloadNonCrushable, "residual_"))});
       if (has(TM::PureCrushing)) comps.push_back({6, "pure_crushing", vec(TM::PureCrushing, "de_")});
+      if (has(TM::PureCrushingProbed)) comps.push_back({7, "pure_crushing_probed", vec(TM::PureCrushingProbed, "de_")});
       const ResultsTable part = summary_rows(alpha, comps);
       if (sum.names.empty()) {
         sum.add("state", {});

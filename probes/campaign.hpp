@@ -52,9 +52,9 @@ struct CampaignStudy {
 
 // Models of one direction: the parallel probes (eqs 12-16), the load-unload probes (§3.2) and the
 // pure-crushing run (§4.3; its task also runs the reference probe to know which grains broke).
-enum class TaskModel { Reference, NonCrushable, Elastic, LoadUnloadReference, LoadUnloadNonCrushable, PureCrushing };
+enum class TaskModel { Reference, NonCrushable, Elastic, LoadUnloadReference, LoadUnloadNonCrushable, PureCrushing, PureCrushingProbed };
 const char* to_string(TaskModel m);      // "reference", "noncrushable", "elastic", "load_unload_reference", ...
-const char* short_tag(TaskModel m);      // "ref", "ep", "e", "lu_ref", "lu_ep", "pure"
+const char* short_tag(TaskModel m);      // "ref", "ep", "e", "lu_ref", "lu_ep", "pure", "pure_probed"
 
 struct CampaignTask {
   std::string key;          // "<state>/<study>/a<NN>/<tag>"
@@ -239,6 +239,7 @@ ResultsTable campaign_table(const Campaign& c, size_t state, size_t study);
 // directions and its plastic flow direction (probes/envelope.hpp summary_rows(), as envelope_summary.csv).
 // Components (codes of `component`): total (ref), elastic (e), plastic_uncrushable (ep - e), plastic_crushing
 // (ref - ep), plastic (ref - e), plastic_crushing_load_unload (residual lu_ref - lu_ep), pure_crushing (pure),
+// pure_crushing_probed (pure_probed),
 // each where the campaign has its models; state and study are indices, their names in the attributes.
 ResultsTable campaign_summary(const Campaign& c);
 

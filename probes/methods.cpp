@@ -77,23 +77,27 @@ double PureCrushingResult::error() const {
   return n > 0 ? Rendulic::of(minus(ref.dstrain, sum())).norm() / n : 0.0;
 }
 
-ProbeResult run_crushing_at_constant_stress(const Simulation& start, const ProbeSpec& spec, const CrushParams& crush,
-                                            const ProbeResult& ref, size_t* not_in_state) {
-  // Only grains present in the initial state can be broken there; fragments that broke again during the
-  // reference probe are born of these breaks and are counted apart.
-  std::vector<uint64_t> present(start.p.id.begin(), start.p.id.end()), broken;
+namespace {
+// The ids of ref.crushed_ids present in `state` (grains of the probed state; fragments born during the reference
+// probe are not, and are counted in `missing`).
+std::vector<uint64_t> present_ids(const Simulation& state, const ProbeResult& ref, size_t& missing) {
+  std::vector<uint64_t> present(state.p.id.begin(), state.p.id.end()), broken;
   std::sort(present.begin(), present.end());
-  size_t missing = 0;
+  missing = 0;
   for (uint64_t id : ref.crushed_ids) {
     if (std::binary_search(present.begin(), present.end(), id)) broken.push_back(id);
     else ++missing;
   }
-  if (not_in_state) *not_in_state = missing;
-  Simulation sim = start;
+  return broken;
+}
+
+// In `sim` (non-crushable, so that no grain breaks beyond the ones named): break `broken` at once, then hold
+// `held` (§4.3 "stress is kept constant") with the probe's tolerances (stress scale dnorm).
+ProbeResult break_and_hold(Simulation& sim, const ProbeSpec& spec, const CrushParams& crush, const std::vector<uint64_t>& broken,
+                           const std::array<double, 3>& held, double dnorm, double mass0) {
   CrushModel hook(crush);
   sim.hook = &hook;
   sim.prm.mode = ModelMode::NonCrushable;
-  const State s0 = sim.measure();
   hook.break_grains(sim, broken);
   ProbeResult pc;
   pc.alpha_deg = spec.alpha_deg;
@@ -101,11 +105,45 @@ ProbeResult run_crushing_at_constant_stress(const Simulation& start, const Probe
   pc.mode = ModelMode::NonCrushable;
   pc.crush_events = broken.size();
   pc.crushed_ids = broken;
-  // Stress kept constant (§4.3): servo targets = initial stresses, the probe's tolerances.
-  drive_stress_path(sim, spec, s0.stress, s0.stress, norm3(ref.dsigma), pc);
-  const double mass0 = solid_mass(start);
+  drive_stress_path(sim, spec, held, held, dnorm, pc);
   pc.mass_lost_fraction = mass0 > 0 ? hook.mass_lost() / mass0 : 0;
+  sim.hook = nullptr;
   return pc;
+}
+}  // namespace
+
+ProbeResult run_crushing_at_constant_stress(const Simulation& start, const ProbeSpec& spec, const CrushParams& crush,
+                                            const ProbeResult& ref, size_t* not_in_state) {
+  size_t missing = 0;
+  const std::vector<uint64_t> broken = present_ids(start, ref, missing);
+  if (not_in_state) *not_in_state = missing;
+  Simulation sim = start;
+  const State s0 = sim.measure();
+  return break_and_hold(sim, spec, crush, broken, s0.stress, norm3(ref.dsigma), solid_mass(start));
+}
+
+ProbeResult run_crushing_after_probe(const Simulation& start, const ProbeSpec& spec, const CrushParams& crush,
+                                     const ProbeResult& ref, size_t* not_in_state, ProbeResult* ep_out) {
+  size_t missing = 0;
+  const std::vector<uint64_t> broken = present_ids(start, ref, missing);
+  if (not_in_state) *not_in_state = missing;
+  // The non-crushable probe, as run_probe runs it (no hook: nothing breaks in this mode anyway).
+  Simulation sim = start;
+  sim.hook = nullptr;
+  sim.prm.mode = ModelMode::NonCrushable;
+  sim.observer = nullptr;
+  ProbeResult ep;
+  ep.alpha_deg = spec.alpha_deg;
+  ep.convention = spec.convention;
+  ep.mode = ModelMode::NonCrushable;
+  const State s0 = sim.measure();
+  ep.dsigma = probe_increment(spec, s0);
+  std::array<double, 3> to;
+  for (int a = 0; a < 3; ++a) to[a] = s0.stress[a] + ep.dsigma[a];
+  drive_stress_path(sim, spec, s0.stress, to, norm3(ep.dsigma), ep);
+  if (ep_out) *ep_out = ep;
+  // Break at σ + Δσ and hold the probe's targets there (not the stresses measured at its end).
+  return break_and_hold(sim, spec, crush, broken, to, norm3(ep.dsigma), solid_mass(start));
 }
 
 PureCrushingResult run_pure_crushing(const Simulation& start, const ProbeSpec& spec, const CrushParams& crush) {

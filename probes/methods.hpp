@@ -3,7 +3,9 @@
 //    (eq 11), with crushing Δε^p, without Δε^pu, and Δε^pc = Δε^p − Δε^pu (eq 13);
 //  - pure crushing (§4.3, Fig. 9): the grains that broke in the reference probe are broken all at once in
 //    the initial state, under constant stress; the strain is Δε^pc, to be checked in eq 15 against
-//    Δε = Δε^ep + Δε^pc.
+//    Δε = Δε^ep + Δε^pc. The paper does not say at which stress; Fig. 9c adds the crushing paths to the tips
+//    of the elasto-plastic envelope, so a second variant breaks them at the end of the non-crushable probe,
+//    under its final stress σ + Δσ, where the reference grains broke.
 #pragma once
 #include <array>
 #include <vector>
@@ -54,5 +56,10 @@ PureCrushingResult run_pure_crushing(const Simulation& start, const ProbeSpec& s
 // holds the initial stresses (tolerance scale |ref.dsigma|). `not_in_state`: ids of ref that were not.
 ProbeResult run_crushing_at_constant_stress(const Simulation& start, const ProbeSpec& spec, const CrushParams& crush,
                                             const ProbeResult& ref, size_t* not_in_state = nullptr);
+// The probed variant: the non-crushable probe of `spec` from `start` (as run_probe), then the same grains broken
+// at once in its final state and σ + Δσ held. The result's dstrain is from the end of that probe; `ep_out`, if
+// given, receives the non-crushable probe (bit-identical to run_probe's).
+ProbeResult run_crushing_after_probe(const Simulation& start, const ProbeSpec& spec, const CrushParams& crush,
+                                     const ProbeResult& ref, size_t* not_in_state = nullptr, ProbeResult* ep_out = nullptr);
 
 }  // namespace cp

@@ -38,6 +38,9 @@ export MPLBACKEND=Agg MPLCONFIGDIR="$T/mpl"
 [ "$(grep -c ',plastic crushing,' "$T/flow22.csv")" = 1 ] || fail "plot_flow_summary.py: components without probes must not be drawn"
 "$PY" "$FIG/plot_methods.py" "$T/env/envelope.csv" "$T/camp/tables/A__base.csv" "$T/methods"
 png "$T/methods/fig08_load_unload.png"; png "$T/methods/fig09_pure_crushing.png"
+# both pure-crushing variants: the probed one (1.01/0.99 x ref - ep in the synthetic table) closer than the initial one
+/usr/bin/python3 -c "import pandas as p, sys; d = p.read_csv(sys.argv[1]).dropna(subset=['eq15_error']); e, f = d.eq15_error_probed, d.eq15_error; sys.exit(0 if (e <= f).all() and (e < f).any() else 1)" \
+  "$T/methods/methods_comparison.csv" || fail "plot_methods.py: eq15_error_probed should be below eq15_error on the synthetic table"
 "$PY" "$FIG/plot_split.py" "$T/env/envelope.csv" 57="$T/camp/tables/A__split57.csv" delete="$T/camp/tables/A__splitdelete.csv" "$T/split.png"
 png "$T/split.png"
 # Table 3 from the synthetic numbers: mass lost 4e-4 and 1e-4 x events (6 at most) for delete and 57

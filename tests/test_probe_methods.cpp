@@ -90,3 +90,33 @@ TEST(PureCrushing, IdentityOfEquation15) {
   }
   EXPECT_LT(mean, 0.45);
 }
+
+TEST(PureCrushing, ProbedVariantBreaksAtTheEndOfTheNonCrushableProbe) {
+  // The variant of probes/methods.hpp: the grains of the reference probe broken at sigma + ds, after the
+  // non-crushable probe. Its first part must be that probe exactly (same bits as run_probe), and its crushing
+  // strain must, like the initial-state variant's, move de_ep towards de in every realization. And it must close
+  // eq 15 better than the initial-state variant: the grains break under the stress at which they failed in the
+  // reference probe (measured, seeds 31 / 32: error 0.09 / 0.01 against 0.35 / 0.41; the paper does not say at
+  // which stress it broke them, its Fig. 9c adds the crushing paths to the elasto-plastic envelope's tips).
+  auto norm = [](const Strain3& e) { return Rendulic::of(e).norm(); };
+  for (int seed : {31, 32}) {
+    const Simulation s = cp::testing::confined_specimen(300, 1e6, seed);
+    const PureCrushingResult r = run_pure_crushing(s, spec(90, 0.5), crush());
+    ProbeResult ep;
+    size_t missing = 0;
+    const ProbeResult pc = run_crushing_after_probe(s, spec(90, 0.5), crush(), r.ref, &missing, &ep);
+    for (int a = 0; a < 3; ++a) EXPECT_EQ(ep.dstrain[a], r.ep.dstrain[a]) << "seed " << seed << " axis " << a;
+    EXPECT_EQ(ep.steps, r.ep.steps);
+    EXPECT_EQ(missing, r.not_in_state);
+    EXPECT_EQ(pc.crushed_ids, r.broken);
+    EXPECT_TRUE(pc.equilibrated);
+    Strain3 miss, left;
+    for (int a = 0; a < 3; ++a) miss[a] = r.ref.dstrain[a] - r.ep.dstrain[a], left[a] = miss[a] - pc.dstrain[a];
+    const double without = norm(miss) / norm(r.ref.dstrain), err = norm(left) / norm(r.ref.dstrain);
+    std::printf("seed %d: %zu broken; eq-15 error, broken in the initial state %.3f, at sigma + ds %.3f (without de_pc %.3f); "
+                "|de_pc| initial %.3e, probed %.3e, ref - ep %.3e\n",
+                seed, r.broken.size(), r.error(), err, without, norm(r.pc.dstrain), norm(pc.dstrain), norm(miss));
+    EXPECT_LT(err, without) << "seed " << seed;
+    EXPECT_LT(err, r.error()) << "seed " << seed;
+  }
+}
