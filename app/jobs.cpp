@@ -207,18 +207,30 @@ std::string initial_state_path(const JobConfig& c) {
 }
 // The Table-2 row of a checkpoint (crushprobe table2, and the points a resumed path has passed): the state with its
 // forces, and its crushing counters when the job that wrote it had a [crushing] section.
-Table2Row table2_row_of(const std::string& path, const std::string& point) {
+namespace {
+// A checkpoint's state with its forces, and its crushing model (counters restored) when the job that wrote it had a
+// [crushing] section.
+struct CheckpointState {
   Simulation sim;
-  read_checkpoint(sim, path);
-  sim.init();
-  sim.compute_forces();
-  const JobConfig c = job_of_checkpoint(path);
+  JobConfig job;
   std::unique_ptr<CrushModel> crush;
-  if (c.crushing.enabled) {
-    crush = std::make_unique<CrushModel>(c.crushing.params);
-    crush->restore(read_checkpoint_extra(path, "crushing"));
+};
+CheckpointState read_state(const std::string& path) {
+  CheckpointState st;
+  read_checkpoint(st.sim, path);
+  st.sim.init();
+  st.sim.compute_forces();
+  st.job = job_of_checkpoint(path);
+  if (st.job.crushing.enabled) {
+    st.crush = std::make_unique<CrushModel>(st.job.crushing.params);
+    st.crush->restore(read_checkpoint_extra(path, "crushing"));
   }
-  return table2_row(sim, crush.get(), point, c.crushing.grading);
+  return st;
+}
+}  // namespace
+Table2Row table2_row_of(const std::string& path, const std::string& point) {
+  const CheckpointState st = read_state(path);
+  return table2_row(st.sim, st.crush.get(), point, st.job.crushing.grading);
 }
 std::string handover_of(const std::string& checkpoint) {
   const auto prov = read_checkpoint_provenance(checkpoint);
@@ -711,15 +723,30 @@ int run_job_phases(const JobConfig& c, Simulation& sim, HistoryWriter& hist, std
 
 }  // namespace
 
-int run_table2(const std::vector<std::string>& checkpoints) {
-  std::vector<std::string> rows;  // every checkpoint is read before anything is printed
+int run_table2(const std::vector<std::string>& checkpoints, const std::string& gsd_dir) {
+  std::vector<std::string> rows;  // every checkpoint is read before anything is printed or written
+  std::vector<CheckpointState> states;
   for (const auto& path : checkpoints) {
     const auto prov = read_checkpoint_provenance(path);
     const std::string point = prov.count("point") ? prov.at("point") : "-";
-    rows.push_back(fmt::format("{:<24}{}", std::filesystem::path(path).filename().string(), table2_row_of(path, point).format()));
+    CheckpointState st = read_state(path);
+    rows.push_back(fmt::format("{:<24}{}", std::filesystem::path(path).filename().string(),
+                               table2_row(st.sim, st.crush.get(), point, st.job.crushing.grading).format()));
+    if (!gsd_dir.empty()) states.push_back(std::move(st));
   }
   fmt::print("{:<24}{}\n", "checkpoint", Table2Row::header());
   for (const std::string& r : rows) fmt::print("{}\n", r);
+  if (!gsd_dir.empty()) {
+    std::error_code ec;
+    std::filesystem::create_directories(gsd_dir, ec);
+    if (ec) throw InputError("--gsd " + gsd_dir + ": " + ec.message());
+    for (size_t i = 0; i < states.size(); ++i) {
+      const std::string stem = gsd_dir + "/gsd_" + std::filesystem::path(checkpoints[i]).stem().string();
+      const CheckpointState& st = states[i];
+      write_gsd(st.sim, st.crush ? st.crush->mass_lost() : 0.0, st.job.crushing.grading, stem);
+      fmt::print("wrote {}.csv, {}.h5\n", stem, stem);
+    }
+  }
   return 0;
 }
 

@@ -79,6 +79,8 @@ int main(int argc, char** argv) {
   std::vector<std::string> t2files;
   auto* table2 = app.add_subcommand("table2", "print the paper's Table-2 row (counts by generation, stresses, porosity) of checkpoints");
   table2->add_option("checkpoints", t2files, "checkpoint files (e.g. out/oedometer/point_A.h5)")->required();
+  std::string t2gsd;
+  table2->add_option("--gsd", t2gsd, "also write each state's grading (retained grains + fractal complement, Fig. 5d/15a) as DIR/gsd_<checkpoint name>.csv/.h5");
 
   std::string proxfile, proxstem;
   auto* prox = app.add_subcommand("proximity", "per grain, the force increase that would break it; table + figure (issue 10)");
@@ -148,7 +150,7 @@ int main(int argc, char** argv) {
       print_warnings(c.warnings);
       return cp::run_calibrate(c);
     }
-    if (table2->parsed()) return cp::run_table2(t2files);
+    if (table2->parsed()) return cp::run_table2(t2files, t2gsd);
     if (prox->parsed()) return cp::run_proximity(proxfile, proxstem);
     if (bench->parsed()) {
       require(steps >= 1, "--steps", fmt::format("must be >= 1 (got {})", steps));

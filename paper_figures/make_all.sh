@@ -26,7 +26,8 @@ for t in small_triaxial_dr03 small_triaxial_dr07; do
 done
 draw rev_small_mid_large/fig05c_rev_paths.png small_oedometer_ABC/oedometer_path.csv -- \
   plot_oedometer.py ../small_oedometer_ABC/oedometer_path.csv ../mid_oedometer_ABC/seed12345/oedometer_path.csv ../large_point_A/oedometer_path.csv --points 31.5,50,31.5 --paper --label small --label mid --label large -o fig05c_rev_paths.png
-draw rev_small_mid_large/fig05d_gsd_A.png small_oedometer_ABC/gsd_A.csv -- plot_gsd.py ../small_oedometer_ABC/gsd_A.csv ../mid_point_B/gsd_A.csv fig05d_gsd_A.png --label "small, A" --label "mid, A"
+draw rev_small_mid_large/fig05d_gsd_A.png small_oedometer_ABC/gsd_A.csv large_point_A/gsd_A.csv -- plot_gsd.py ../small_oedometer_ABC/gsd_A.csv ../mid_point_B/gsd_A.csv \
+  ../large_point_A/gsd_A.csv fig05d_gsd_A.png --label "small, A" --label "mid, A" --label "large, A"
 draw mid_oedometer_ABC/fig05bc_oedometer.png mid_oedometer_ABC/seed12345/oedometer_path.csv -- \
   plot_oedometer.py seed12345/oedometer_path.csv seed2/oedometer_path.csv seed3/oedometer_path.csv --points 31.5,50,31.5 --paper -o fig05bc_oedometer.png
 # Figs 6-7, 12-13 at A (mid and large)

@@ -24,6 +24,9 @@ grep -q '^points = \[25e6, 45e6\]' "$T/job.toml" || fail "job edit"
 mv "$T/k" "$T/ref"
 [ -e "$T/ref/checkpoint.h5" ] || fail "no periodic checkpoint.h5"
 "$EXE" table2 "$T/ref/checkpoint.h5" > /dev/null || fail "checkpoint.h5 does not read back"
+# table2 --gsd: the grading of a point's checkpoint is the one the path wrote at that point (same state, same bytes)
+"$EXE" table2 --gsd "$T/g" "$T/ref/point_A.h5" "$T/ref/point_B.h5" > /dev/null || fail "table2 --gsd"
+for p in A B; do cmp -s "$T/g/gsd_point_$p.csv" "$T/ref/gsd_$p.csv" || fail "table2 --gsd: gsd_point_$p.csv differs from the path's gsd_$p.csv"; done
 
 "$EXE" run "$T/job.toml" -o "$T/k" > "$T/k1.out" 2> "$T/k1.err" &
 pid=$!
