@@ -620,8 +620,20 @@ int run_proximity(const std::string& checkpoint, const std::string& stem_in) {
   return 0;
 }
 
+// Microseconds per step of each phase (StepProfile), per thread; the step's rest is run_stage's own work.
+static void print_profile(const StepProfile& pr) {
+  const double us = pr.steps ? 1e6 / double(pr.steps) : 0;
+  fmt::print("  profile ({} steps, {} builds), us/step: step {:.1f} = neighbour builds {:.1f} + parallel region + serial tail {:.1f} + servo {:.1f} + hook {:.1f} + observer {:.1f}\n",
+             pr.steps, pr.builds, pr.total * us, pr.build * us, pr.tail * us, pr.servo * us, pr.hook * us, pr.observer * us);
+  for (int t = 0; t < pr.threads && t < StepProfile::kThreads; ++t) {
+    const StepProfile::Thread& h = pr.th[t];
+    fmt::print("    thread {}: fork {:.1f}, pairs {:.1f}, walls {:.1f}, barrier wait {:.1f}, gather+integrate {:.1f}, join wait {:.1f}\n", t,
+               h.fork * us, h.pairs * us, h.walls * us, h.barrier * us, h.gather * us, h.join * us);
+  }
+}
+
 int run_bench(const std::string& preset, double pressure, uint64_t steps, const std::string& threads,
-              const std::string& checkpoint) {
+              const std::string& checkpoint, bool profile, bool oedometer) {
   Simulation base;
   if (!checkpoint.empty()) {  // the state as it is
     try {
@@ -639,10 +651,33 @@ int run_bench(const std::string& preset, double pressure, uint64_t steps, const 
     c.threads = c.solver.threads = 1;
     base = prepare_specimen(c, nullptr);
   }
+  // --oedometer: the paper's path instead of a hold: z strain-controlled at the path's rate, lateral walls
+  // fixed, grains crushing (the checkpoint's strengths and [crushing] law), from the checkpoint's state.
+  std::unique_ptr<CrushModel> crush;
+  double oedo_rate = 0;
+  if (oedometer) {
+    if (checkpoint.empty()) throw InputError("--oedometer: needs --checkpoint (a state with strengths, e.g. point_A.h5)");
+    const JobConfig c = job_of_checkpoint(checkpoint);
+    if (!c.crushing.enabled) throw InputError("--oedometer: the checkpoint's job has no [crushing] section (no strengths)");
+    crush = std::make_unique<CrushModel>(c.crushing.params);
+    pressure = base.wall_stress(2);
+    oedo_rate = c.oedo.rate;
+  }
   std::stringstream ss(threads);
   std::string tok;
+  if (oedometer)
+    fmt::print("bench: oedometric path with crushing from {:.2f} MPa, {} grains, dt {:.3e} s, {} steps at {} /s\n",
+               pressure * 1e-6, base.p.size(), base.dt, steps, oedo_rate);
+  else
   fmt::print("bench: {} grains at {:.2f} MPa, dt {:.3e} s, skin {:.3e} m, {} steps, servo holding all walls\n",
              base.p.size(), pressure * 1e-6, base.dt, base.skin(), steps);
+  {
+    const KernelCalibration& cal = kernel_calibration();
+    std::string times;
+    for (KernelIsa isa : {KernelIsa::Baseline, KernelIsa::Avx2, KernelIsa::Avx512})
+      if (cal.seconds[(int)isa] > 0) times += fmt::format(" {} {:.0f} us", to_string(isa), 1e6 * cal.seconds[(int)isa]);
+    fmt::print("pair kernel: {} ({}{}{})\n", to_string(cal.chosen), cal.source, times.empty() ? "" : ":", times);
+  }
   double first = 0;
   while (std::getline(ss, tok, ',')) {
     const int nt = std::stoi(tok);
@@ -651,6 +686,17 @@ int run_bench(const std::string& preset, double pressure, uint64_t steps, const 
     Stage hold = isotropic_stage(pressure, -1, steps);
     hold.min_steps = steps;
     hold.check_interval = steps;
+    std::unique_ptr<CrushModel> cm;
+    if (crush) {  // each thread count from the same state, with a fresh copy of the model
+      cm = std::make_unique<CrushModel>(*crush);
+      s.hook = cm.get();
+      hold = Stage{};
+      hold.name = "oedometer_bench";
+      hold.axis[2].mode = AxisControl::Mode::Strain;
+      hold.axis[2].rate = oedo_rate;
+      hold.max_steps = hold.min_steps = steps;
+      hold.check_interval = 100;
+    }
     s.run_stage(Stage{hold});  // warm-up: caches, neighbour lists
     const uint64_t rb0 = s.rebuilds();
     const double t = now_s();
@@ -659,8 +705,17 @@ int run_bench(const std::string& preset, double pressure, uint64_t steps, const 
     const State m = s.measure();
     const double ps = double(s.p.size()) * steps / el;
     if (first == 0) first = ps;
-    fmt::print("threads {}: {:.3e} particle-steps/s, {:.3e} contact-steps/s, {:.1f} us/step, {} rebuilds, speed-up {:.2f}\n",
-               nt, ps, double(m.contacts) * steps / el, 1e6 * el / steps, s.rebuilds() - rb0, ps / first);
+    fmt::print("threads {}: {:.3e} particle-steps/s, {:.3e} contact-steps/s, {:.1f} us/step, {} rebuilds, speed-up {:.2f}, {} kernel{}\n",
+               nt, ps, double(m.contacts) * steps / el, 1e6 * el / steps, s.rebuilds() - rb0, ps / first,
+               to_string(s.kernel_isa()),
+               cm ? fmt::format(", {} breakages, sz {:.2f} MPa", cm->total_events(), 1e-6 * s.wall_stress(2)) : "");
+    if (profile) {  // the same steps again, timed by phase
+      StepProfile pr;
+      s.profile = &pr;
+      s.run_stage(hold);
+      s.profile = nullptr;
+      print_profile(pr);
+    }
   }
   return 0;
 }

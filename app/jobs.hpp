@@ -46,7 +46,9 @@ int run_table2(const std::vector<std::string>& checkpoints);
 // Proximity spectrum of a checkpoint: <stem>.csv/.h5/.png (default stem: proximity_<name> beside it).
 int run_proximity(const std::string& checkpoint, const std::string& stem);
 bool plot_figure(const std::string& script, const std::vector<std::string>& args);
+// profile: after each timed run, the same steps again with the phase timers (StepProfile) printed.
+// oedometer: from the checkpoint, the oedometric path with crushing instead of an isotropic hold.
 int run_bench(const std::string& preset, double pressure, uint64_t steps, const std::string& threads,
-              const std::string& checkpoint);
+              const std::string& checkpoint, bool profile = false, bool oedometer = false);
 
 }  // namespace cp

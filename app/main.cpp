@@ -75,6 +75,10 @@ int main(int argc, char** argv) {
   bench->add_option("--steps", steps, "timed steps per thread count");
   bench->add_option("--threads", thr, "comma-separated thread counts");
   bench->add_option("--checkpoint", ckpt, "use this packed specimen instead of preparing one");
+  bool bench_profile = false;
+  bench->add_flag("--profile", bench_profile, "after each timed run, time the same steps by phase (per thread)");
+  bool bench_oedo = false;
+  bench->add_flag("--oedometer", bench_oedo, "from --checkpoint, the oedometric path with crushing instead of a hold");
 
   std::vector<std::string> t2files;
   auto* table2 = app.add_subcommand("table2", "print the paper's Table-2 row (counts by generation, stresses, porosity) of checkpoints");
@@ -170,7 +174,7 @@ int main(int argc, char** argv) {
         require(used == tok.size() && n >= 1, "--threads", "expected comma-separated counts >= 1 (got '" + thr + "')");
         require(n <= kMaxThreads, "--threads", fmt::format("must be at most {} (got {})", kMaxThreads, n));
       }
-      return cp::run_bench(preset, pressure, (uint64_t)steps, thr, ckpt);
+      return cp::run_bench(preset, pressure, (uint64_t)steps, thr, ckpt, bench_profile, bench_oedo);
     }
     require(!run_threads->count() || threads >= 1, "--threads", fmt::format("must be >= 1 (got {})", threads));
     require(!run_threads->count() || threads <= kMaxThreads, "--threads", fmt::format("must be at most {} (got {})", kMaxThreads, threads));

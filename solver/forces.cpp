@@ -23,8 +23,14 @@ static inline void cundall_damping(Vec3& F, Vec3& T, const Vec3& v, const Vec3& 
 }
 
 void Simulation::forces_and_integrate(bool integrate, bool update_history) {
-  if (need_rebuild_ || pstart_.size() != p.size() + 1) build_neighbours();
-  const size_t n = p.size(), nw = wk_.size();
+  StepProfile* const prof = profile;
+  const double tb0 = prof ? par::wtime() : 0;
+  if (need_rebuild_ || pstart_.size() != p.size() + 1) {
+    build_neighbours();
+    if (prof) prof->builds++;
+  }
+  if (prof) prof->build += par::wtime() - tb0;
+  const size_t n = p.size();
   const double dt_ = dt;
   if (!law_ || law_->key != prm.contact_law) law_ = &contact_law(prm.contact_law);
   const ContactLawRow& law = *law_;
@@ -37,18 +43,11 @@ void Simulation::forces_and_integrate(bool integrate, bool update_history) {
     for (size_t b = 0; b < nm; ++b)
       pp_[a * nm + b] = law.params(materials[a], effective_mu((int)a), materials[b], effective_mu((int)b));
   }
-  std::array<Vec3, 6> wnrm, wvel;
-  for (int wl = 0; wl < 6; ++wl) {
-    wnrm[wl].setZero();
-    wnrm[wl][wl / 2] = (wl % 2 == 0) ? 1.0 : -1.0;  // wall normal into the specimen
-    wvel[wl].setZero();
-    wvel[wl][wl / 2] = wall_vel[wl];
-  }
   const double delta = prm.damping, h = dt, gz = prm.gravity, ds = prm.density_scale;
-  double maxd2 = 0;
   constexpr size_t kOwnerChunk = 64;
-  const PairKernel kernel = law.kernel[(int)kernel_isa_][nm == 1][update_history];
-  const WallKernel wall_loop = law.wall_loop[update_history];
+  const int isa = (int)kernel_isa_;
+  const PairKernel kernel = law.kernel[isa][nm == 1][update_history];
+  const WallKernel wall_loop = law.wall_loop[isa][update_history];
   static_assert(sizeof(InContrib) == 6 * sizeof(double));
   static_assert(sizeof(LawParams) == 3 * sizeof(double));  // read as triples
   static_assert(sizeof(Vec3) == 3 * sizeof(double));
@@ -57,26 +56,46 @@ void Simulation::forces_and_integrate(bool integrate, bool update_history) {
   const WallSet& ws = wall_set;
   Vec3* const whist[6] = {wall_shear[0].data(), wall_shear[1].data(), wall_shear[2].data(),
                           wall_shear[3].data(), wall_shear[4].data(), wall_shear[5].data()};
-  const WallKernelArgs wka{wk_.data(), wwl_.data(), p.x.data(), p.v.data(), p.w.data(), p.r.data(), p.mat.data(),
-                           wp_.data(), wnrm.data(), wvel.data(), wall_pos.data(), ws.nearer_only.data(),
+  const WallKernelArgs wka{wk_.data(), wwl_.data(), p.x.data()->data(), p.v.data()->data(), p.w.data()->data(), p.r.data(),
+                           p.mat.data(), wp_.data(), wall_pos.data(), wall_vel.data(), ws.nearer_only.data(),
                            ws.touch_at_zero.data(), whist, dt_, wf_.data(), wt_.data(), wfn_.data(), wkn_.data(),
                            wover_.data(), wtouch_.data(), wslide_.data()};
   const bool ext = (bool)external_force;
   const double t_now = time;
 #ifdef _OPENMP
-  scratch_.resize((size_t)std::max(1, omp_get_max_threads()));
+  const size_t maxt = (size_t)std::max(1, omp_get_max_threads());
 #else
-  scratch_.resize(1);
+  const size_t maxt = 1;
 #endif
+  scratch_.resize(maxt);
+  wscratch_.resize(maxt);
+  // Per thread, padded to a cache line each: the largest squared displacement since the build (max is exact in
+  // any order).
+  struct alignas(64) Padded { double v = 0; };
+  std::vector<Padded> maxd2_of(maxt);
+  const double tr0 = prof ? par::wtime() : 0;
+  std::array<double, StepProfile::kThreads> tgather{};  // when each thread left its gather loop (profile)
+  // One region, one barrier. Thread t works on one block of grains in every phase: its owners' pairs, its
+  // grains' wall entries, its grains' gather and integration. Only the partner contributions of pairs that
+  // cross the block boundary, and the positions of the grains beside it, are shared between threads.
 #pragma omp parallel
   {
-    {  // this thread's pairs: those owned by its block of grains (the same partition as every other loop),
-       // in chunks of owners, each summed over its own pairs while the chunk's pair outputs are in L1
-      size_t g0, g1;
-      par::block_of(n, par::thread_id(), par::thread_count(), g0, g1);
+    const int tid = par::thread_id(), nt = par::thread_count();
+    StepProfile::Thread* const pt = prof && tid < StepProfile::kThreads ? &prof->th[tid] : nullptr;
+    double tp = pt ? par::wtime() : 0;
+    if (pt) pt->fork += tp - tr0;
+    auto lap = [&](double& acc) {
+      const double t = par::wtime();
+      acc += t - tp;
+      tp = t;
+    };
+    size_t g0, g1;
+    par::block_of(n, tid, nt, g0, g1);
+    {  // this thread's pairs: those owned by its block of grains, in chunks of owners, each summed over its
+       // own pairs while the chunk's pair outputs are in L1
+      std::vector<double>& out = scratch_[tid];
       for (size_t gb = g0; gb < g1; gb += kOwnerChunk) {
         const size_t ge = std::min(g1, gb + kOwnerChunk);
-        std::vector<double>& out = scratch_[par::thread_id()];
         out.resize(8 * (size_t)(pstart_[ge] - pstart_[gb]));
         kernel(ka, pstart_[gb], pstart_[ge], out.data());
         for (size_t k = gb; k < ge; ++k) {
@@ -110,14 +129,24 @@ void Simulation::forces_and_integrate(bool integrate, bool update_history) {
         }
       }
     }
-    {  // this thread's block of wall entries, through the law's wall loop
-      size_t c0, c1;
-      par::block_of(nw, par::thread_id(), par::thread_count(), c0, c1);
-      wall_loop(wka, c0, c1);
-    }
+    if (pt) lap(pt->pairs);
+    if (g1 > g0) wall_loop(wka, wgstart_[g0], wgstart_[g1], wscratch_[tid]);  // this block's wall entries
+    if (pt) lap(pt->walls);
 #pragma omp barrier  // every pair and wall force is known
-#pragma omp for schedule(static) reduction(max : maxd2) nowait  // the region's end is the barrier
-    for (size_t k = 0; k < n; ++k) {
+    if (pt) lap(pt->barrier);
+    // The wall sums, each in its fixed (id) order, walls dealt round the threads: bit-identical for any count.
+    for (int wl = tid; wl < 6; wl += nt) {
+      double fsum = 0, ksum = 0;
+      for (size_t e = wofs_[wl]; e < wofs_[wl + 1]; ++e) {
+        const uint32_t c = wsum_[e];
+        fsum += wfn_[c];
+        ksum += wkn_[c];
+      }
+      wall_force[wl] = fsum;
+      wall_stiff[wl] = ksum;
+    }
+    double md2 = 0;
+    for (size_t k = g0; k < g1; ++k) {
       // Fixed order (see the header): incoming pairs, own pairs, gravity, walls 0..5.
       Vec3 F = Vec3::Zero(), T = Vec3::Zero();
       for (uint32_t e = instart_[k]; e < instart_[k + 1]; ++e) {  // in order, written by the owners
@@ -130,8 +159,7 @@ void Simulation::forces_and_integrate(bool integrate, bool update_history) {
       F += p.f[k];
       T += p.t[k];
       if (gz != 0) F[2] -= mass_[k] / ds * gz;
-      for (uint32_t e = wgstart_[k]; e < wgstart_[k + 1]; ++e) {
-        const uint32_t c = wgent_[e];
+      for (uint32_t c = wgstart_[k]; c < wgstart_[k + 1]; ++c) {
         if (wfn_[c] <= 0) continue;
         F += wf_[c];
         T += wt_[c];
@@ -144,21 +172,22 @@ void Simulation::forces_and_integrate(bool integrate, bool update_history) {
       p.v[k] += (h / mass_[k]) * F;
       p.w[k] += (h / inertia_[k]) * T;
       p.x[k] += h * p.v[k];
-      maxd2 = std::max(maxd2, (p.x[k] - x_build_[k]).squaredNorm());
+      md2 = std::max(md2, (p.x[k] - x_build_[k]).squaredNorm());
+    }
+    maxd2_of[tid].v = md2;
+    if (pt) {
+      lap(pt->gather);
+      tgather[tid] = tp;
     }
   }
-  // Serial, fixed-order wall sums: bit-identical for any thread count.
-  for (int wl = 0; wl < 6; ++wl) {
-    double fsum = 0, ksum = 0;
-    for (size_t c = wofs_[wl]; c < wofs_[wl + 1]; ++c) {
-      fsum += wfn_[c];
-      ksum += wkn_[c];
-    }
-    wall_force[wl] = fsum;
-    wall_stiff[wl] = ksum;
-  }
+  const double tr1 = prof ? par::wtime() : 0;
+  if (prof)
+    for (int t = 0; t < prof->threads && t < StepProfile::kThreads; ++t) prof->th[t].join += tr1 - tgather[t];
+  double maxd2 = 0;
+  for (const Padded& m : maxd2_of) maxd2 = std::max(maxd2, m.v);
   if (integrate && maxd2 > 0.25 * skin_ * skin_) need_rebuild_ = true;
   forces_current_ = !integrate;
+  if (prof) prof->tail += par::wtime() - tr1;
 }
 
 void Simulation::compute_forces() { forces_and_integrate(false); }

@@ -50,7 +50,7 @@ State Simulation::measure() const {
     for (size_t k = 0; k < pi_.size(); ++k) visit(k);
   }
   uint64_t wcount = 0;
-  for (size_t c = 0; c < wk_.size(); ++c)  // wall by wall, each in id order
+  for (const uint32_t c : wsum_)  // wall by wall, each in id order
     if (wfn_[c] > 0) {
       ++wcount;
       fsum += wf_[c].norm();

@@ -229,7 +229,7 @@ void Simulation::build_neighbours() {
       }
     }
   }
-  // Wall candidates: grains closer than the skin to a wall. Wall shear histories follow the grain's id.
+  // Wall candidates: grains closer than the skin to a wall.
   std::vector<size_t> old_index;  // old position of each particle's wall shear (SIZE_MAX: new grain)
   if (ws_ids != p.id) {
     std::vector<std::pair<uint64_t, size_t>> m(ws_ids.size());
@@ -247,10 +247,8 @@ void Simulation::build_neighbours() {
     if (!std::is_sorted(p.id.begin(), p.id.end()))
       std::sort(id_order_.begin(), id_order_.end(), [&](uint32_t a, uint32_t b) { return p.id[a] < p.id[b]; });
   }
-  wk_.clear();
-  wwl_.clear();
+  // Wall shear histories follow the grain's id.
   for (int wl = 0; wl < 6; ++wl) {
-    const int a = wl / 2;
     if (!old_index.empty() || wall_shear[wl].size() != n) {
       std::vector<Vec3> nw(n, Vec3::Zero());
       for (size_t k = 0; k < n; ++k) {
@@ -259,17 +257,36 @@ void Simulation::build_neighbours() {
       }
       wall_shear[wl].swap(nw);
     }
-    wofs_[wl] = wk_.size();
-    for (uint32_t k : id_order_) {  // id order: the wall force sums do not depend on memory order
+    wall_build_[wl] = wall_pos[wl];
+  }
+  // Entries stored by grain (memory order, each grain's in wall order): a thread's block of grains owns one
+  // contiguous block of entries, evaluated and gathered by that thread alone (no entry crosses threads).
+  wk_.clear();
+  wwl_.clear();
+  wgstart_.assign(n + 1, 0);
+  for (size_t k = 0; k < n; ++k) {
+    for (int wl = 0; wl < 6; ++wl) {
+      const int a = wl / 2;
       const double gap = (wl % 2 == 0) ? p.x[k][a] - wall_pos[wl] : wall_pos[wl] - p.x[k][a];
       if (wall_set.active[wl] && gap - p.r[k] < skin_) {
         wk_.push_back((uint32_t)k);
         wwl_.push_back((unsigned char)wl);
       }
     }
-    wall_build_[wl] = wall_pos[wl];
+    wgstart_[k + 1] = (uint32_t)wk_.size();
   }
-  wofs_[6] = wk_.size();
+  // Each wall's entries in id order: the fixed order of the wall sums (independent of memory order).
+  {
+    std::array<std::vector<uint32_t>, 6> per;
+    for (uint32_t k : id_order_)
+      for (uint32_t c = wgstart_[k]; c < wgstart_[k + 1]; ++c) per[wwl_[c]].push_back(c);
+    wsum_.clear();
+    for (int wl = 0; wl < 6; ++wl) {
+      wofs_[wl] = wsum_.size();
+      wsum_.insert(wsum_.end(), per[wl].begin(), per[wl].end());
+    }
+    wofs_[6] = wsum_.size();
+  }
   const size_t nw = wk_.size();
   wf_.assign(nw, Vec3::Zero());
   wt_.assign(nw, Vec3::Zero());
@@ -278,14 +295,6 @@ void Simulation::build_neighbours() {
   wover_.assign(nw, 0.0);
   wtouch_.assign(nw, 0);
   wslide_.assign(nw, 0);
-  wgstart_.assign(n + 1, 0);
-  for (size_t c = 0; c < nw; ++c) wgstart_[wk_[c] + 1]++;
-  std::partial_sum(wgstart_.begin(), wgstart_.end(), wgstart_.begin());
-  wgent_.assign(nw, 0);
-  {
-    std::vector<uint32_t> fill(wgstart_.begin(), wgstart_.end() - 1);
-    for (size_t c = 0; c < nw; ++c) wgent_[fill[wk_[c]]++] = (uint32_t)c;  // wall order within a particle
-  }
   x_build_ = p.x;
   build_ids_ = p.id;
   topology_changed_ = false;

@@ -20,6 +20,13 @@ inline int thread_id() {
   return 0;
 #endif
 }
+inline double wtime() {  // monotonic seconds, the same clock on every thread (phase profile)
+#ifdef _OPENMP
+  return omp_get_wtime();
+#else
+  return 0;
+#endif
+}
 inline int thread_count() {
 #ifdef _OPENMP
   return omp_get_num_threads();

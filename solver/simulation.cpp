@@ -7,9 +7,13 @@
 #include <fmt/core.h>
 
 #include <algorithm>
+#include <chrono>
+#include <cstdlib>
 #include <cmath>
 #include <limits>
 #include <numeric>
+
+#include "solver/parallel.hpp"
 #ifdef _OPENMP
 #include <omp.h>
 #endif
@@ -41,13 +45,89 @@ bool kernel_isa_supported(KernelIsa isa) {
   }
 }
 
-// AVX2 first: on the Xeon (Sapphire Rapids class) this was measured on, the 512-bit copy ran about 10 %
-// slower than the 256-bit one (bench/lammps_compare.sh prints both); AVX-512 stays selectable.
-KernelIsa best_kernel_isa() {
-  if (kernel_isa_supported(KernelIsa::Avx2)) return KernelIsa::Avx2;
-  if (kernel_isa_supported(KernelIsa::Avx512)) return KernelIsa::Avx512;
-  return KernelIsa::Baseline;
+// The default kernel is chosen by measurement, once per process: each supported instruction set runs the
+// default law's pair kernel (and its wall loop) on a synthetic packing, three interleaved rounds, and the
+// fastest minimum wins. Every variant gives the same bits, so the choice changes speed only. On the Xeon
+// (Sapphire Rapids class) the 512-bit copy ran about 10 % slower than the 256-bit one, on the AMD EPYC 7 %
+// faster: neither order is right everywhere. CRUSHPROBE_KERNEL=baseline|avx2|avx512 skips the measurement.
+namespace {
+KernelCalibration calibrate() {
+  KernelCalibration cal;
+  if (const char* env = std::getenv("CRUSHPROBE_KERNEL")) {
+    for (KernelIsa isa : {KernelIsa::Baseline, KernelIsa::Avx2, KernelIsa::Avx512})
+      if (std::string(env) == to_string(isa) && kernel_isa_supported(isa)) {
+        cal.chosen = isa;
+        cal.source = "CRUSHPROBE_KERNEL";
+        return cal;
+      }
+  }
+  // 10^3 grains on a jittered cubic lattice, each with its +x, +y, +z and one diagonal neighbour (the
+  // diagonal ones out of contact, as the skin's share of a real list).
+  const int m = 10;
+  const size_t ng = (size_t)m * m * m;
+  const double r0 = 1e-4, a0 = 1.96e-4;
+  std::vector<double> X(3 * ng), V(3 * ng), W(3 * ng), R(ng);
+  std::vector<int32_t> mat(ng, 0);
+  uint64_t st = 0x9E3779B97F4A7C15ull;
+  auto rnd = [&] {  // in [-1, 1)
+    st = st * 6364136223846793005ull + 1442695040888963407ull;
+    return double(st >> 11) / double(1ull << 52) - 1.0;
+  };
+  for (int z = 0; z < m; ++z)
+    for (int y = 0; y < m; ++y)
+      for (int x = 0; x < m; ++x) {
+        const size_t k = (size_t)x + m * ((size_t)y + m * z);
+        const int c[3] = {x, y, z};
+        for (int d = 0; d < 3; ++d) {
+          X[3 * k + d] = a0 * c[d] + 2e-6 * rnd();
+          V[3 * k + d] = 1e-3 * rnd();
+          W[3 * k + d] = 10.0 * rnd();
+        }
+        R[k] = r0 * (1 + 0.02 * rnd());
+      }
+  std::vector<uint32_t> pi, pj;
+  for (int z = 0; z < m; ++z)
+    for (int y = 0; y < m; ++y)
+      for (int x = 0; x < m; ++x) {
+        const uint32_t k = (uint32_t)(x + m * (y + m * z));
+        if (x + 1 < m) pi.push_back(k), pj.push_back(k + 1);
+        if (y + 1 < m) pi.push_back(k), pj.push_back(k + m);
+        if (z + 1 < m) pi.push_back(k), pj.push_back(k + m * m);
+        if (x + 1 < m && y + 1 < m) pi.push_back(k), pj.push_back(k + 1 + m);
+      }
+  const size_t np = pi.size();
+  std::vector<double> hist(3 * np, 0.0), out(8 * 256);
+  const Material mt;
+  const ContactLawRow& row = contact_law("hertz_mindlin");
+  const LawParams pp = row.params(mt, mt.mu, mt, mt.mu);
+  const PairKernelArgs ka{pi.data(), pj.data(), X.data(), V.data(), W.data(), R.data(), mat.data(), &pp, 1, 1e-8, hist.data()};
+  std::vector<KernelIsa> isas;
+  for (KernelIsa isa : {KernelIsa::Baseline, KernelIsa::Avx2, KernelIsa::Avx512})
+    if (kernel_isa_supported(isa)) isas.push_back(isa);
+  for (KernelIsa isa : isas) cal.seconds[(int)isa] = std::numeric_limits<double>::infinity();
+  for (int round = 0; round < 3; ++round)
+    for (KernelIsa isa : isas) {
+      const PairKernel kern = row.kernel[(int)isa][1][1];
+      const auto t0 = std::chrono::steady_clock::now();
+      for (int rep = 0; rep < 8; ++rep)
+        for (size_t k0 = 0; k0 < np; k0 += 256) kern(ka, k0, std::min(np, k0 + 256), out.data());
+      const double t = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      cal.seconds[(int)isa] = std::min(cal.seconds[(int)isa], t);
+    }
+  cal.chosen = isas.front();
+  for (KernelIsa isa : isas)
+    if (cal.seconds[(int)isa] < cal.seconds[(int)cal.chosen]) cal.chosen = isa;
+  cal.source = "measured";
+  return cal;
 }
+}  // namespace
+
+const KernelCalibration& kernel_calibration() {
+  static const KernelCalibration cal = calibrate();  // once per process (thread-safe initialisation)
+  return cal;
+}
+
+KernelIsa best_kernel_isa() { return kernel_calibration().chosen; }
 
 const char* to_string(KernelIsa isa) {
   switch (isa) {
@@ -134,6 +214,27 @@ void Simulation::reset_reference_lengths() {
 }
 
 void Simulation::step() {
+  if (profile) {  // the same step, timed by phase (benchmarks)
+    StepProfile& pr = *profile;
+    pr.threads = prm.threads;
+    const double t0 = par::wtime();
+    forces_and_integrate(true);
+    const double t1 = par::wtime();
+    servo_and_move_walls();
+    ++step_count;
+    time += dt;
+    const double t2 = par::wtime();
+    if (hook) hook->after_step(*this);
+    const double t3 = par::wtime();
+    if (observer) observer(*this);
+    const double t4 = par::wtime();
+    pr.servo += t2 - t1;
+    pr.hook += t3 - t2;
+    pr.observer += t4 - t3;
+    pr.total += t4 - t0;
+    pr.steps++;
+    return;
+  }
   forces_and_integrate(true);
   servo_and_move_walls();
   ++step_count;

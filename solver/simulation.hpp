@@ -22,11 +22,18 @@ enum class ModelMode { Reference, NonCrushable, Elastic };
 const char* to_string(ModelMode m);
 ModelMode model_mode_from_string(const std::string& s);  // throws InputError
 
-// Instruction set of the vectorised pair loop. Every variant gives the same bits (IEEE lane arithmetic, no
-// contraction); the default is best_kernel_isa().
+// Instruction set of the vectorised pair and wall loops. Every variant gives the same bits (IEEE lane
+// arithmetic, no contraction); the default is best_kernel_isa(): the fastest on this CPU, measured once per
+// process (kernel_calibration(); CRUSHPROBE_KERNEL=baseline|avx2|avx512 names it instead).
 enum class KernelIsa { Baseline, Avx2, Avx512 };
 const char* to_string(KernelIsa isa);
 bool kernel_isa_supported(KernelIsa isa);
+struct KernelCalibration {
+  KernelIsa chosen = KernelIsa::Baseline;
+  double seconds[3] = {0, 0, 0};  // best time of the calibration batch per instruction set (0: not measured)
+  const char* source = "";        // "measured" or "CRUSHPROBE_KERNEL"
+};
+const KernelCalibration& kernel_calibration();
 KernelIsa best_kernel_isa();
 
 struct SolverParams {
@@ -137,6 +144,19 @@ struct StepHook {
   virtual std::vector<double> saved_state() const { return {}; }
 };
 
+// Wall-clock seconds per phase of the step, summed while Simulation::profile points at one (benchmarks:
+// where the second thread's time goes). Per thread: fork latency, pair loop, wall loop, wait at the barrier,
+// gather + integration (with the wall sums), wait at the join; on the calling thread: the neighbour builds, the
+// serial tail of the force evaluation, servo, hook (crushing check) and observer, and the whole step.
+struct StepProfile {
+  static constexpr int kThreads = 16;
+  struct alignas(64) Thread { double fork = 0, pairs = 0, walls = 0, barrier = 0, gather = 0, join = 0; };
+  std::array<Thread, kThreads> th{};
+  double build = 0, tail = 0, servo = 0, hook = 0, observer = 0, total = 0;
+  uint64_t steps = 0, builds = 0;
+  int threads = 0;
+};
+
 // A snapshot of the macroscopic state (what the history file records).
 
 struct State {
@@ -177,6 +197,7 @@ class Simulation {
 
   GuardLimits guard;         // run-time guards of run_stage (solver/guards.hpp); not part of the state
   StepHook* hook = nullptr;  // not owned; e.g. the crushing model (inactive unless prm.mode == Reference)
+  StepProfile* profile = nullptr;  // not owned; when set, step() adds its phase timings to it (benchmarks)
 
   uint64_t step_count = 0;
   double time = 0;
@@ -262,10 +283,8 @@ class Simulation {
       if (pover_[q] > 0) fn(ContactView{pi_[q], pj_[q], pair_force(q), pover_[q], pshear_[q], pslide_[q] != 0});
   }
   template <class F> void for_each_wall_contact_of(size_t k, F&& fn) const {
-    for (uint32_t e = wgstart_[k]; e < wgstart_[k + 1]; ++e) {
-      const uint32_t c = wgent_[e];
+    for (uint32_t c = wgstart_[k]; c < wgstart_[k + 1]; ++c)
       if (wfn_[c] > 0) fn(WallContactView{k, (int)wwl_[c], wfn_[c], wover_[c]});
-    }
   }
   // Wall contacts of the last force evaluation: (particle index, wall, normal force, overlap).
   struct WallContactView { size_t i; int wall; double fn; double overlap; };
@@ -274,13 +293,14 @@ class Simulation {
   struct WallContactDetail { size_t i; int wall; double fn, overlap; Vec3 force, torque, history; bool sliding; };
   template <class F> void for_each_wall_contact_detail(F&& fn) const {
     for (int wl = 0; wl < 6; ++wl)
-      for (size_t c = wofs_[wl]; c < wofs_[wl + 1]; ++c)
-        if (wtouch_[c]) fn(WallContactDetail{wk_[c], wl, wfn_[c], wover_[c], wf_[c], wt_[c], wall_shear[wl][wk_[c]], wslide_[c] != 0});
+      for (size_t e = wofs_[wl]; e < wofs_[wl + 1]; ++e)
+        if (const uint32_t c = wsum_[e]; wtouch_[c])
+          fn(WallContactDetail{wk_[c], wl, wfn_[c], wover_[c], wf_[c], wt_[c], wall_shear[wl][wk_[c]], wslide_[c] != 0});
   }
   template <class F> void for_each_wall_contact(F&& fn) const {
     for (int wl = 0; wl < 6; ++wl)
-      for (size_t c = wofs_[wl]; c < wofs_[wl + 1]; ++c)
-        if (wfn_[c] > 0) fn(WallContactView{wk_[c], wl, wfn_[c], wover_[c]});
+      for (size_t e = wofs_[wl]; e < wofs_[wl + 1]; ++e)
+        if (const uint32_t c = wsum_[e]; wfn_[c] > 0) fn(WallContactView{wk_[c], wl, wfn_[c], wover_[c]});
   }
 
   double effective_mu(int mat) const;
@@ -335,14 +355,17 @@ class Simulation {
   // Summation order of k's force: (sum over incoming pairs, ascending owner id) + (sum over own pairs,
   // ascending partner id): fixed by ids, whatever the memory order or threads.
   std::vector<uint32_t> instart_, inpair_;
-  // Wall candidates of all six walls, flat: wall wl owns entries [wofs_[wl], wofs_[wl+1]).
+  // Wall candidates of all six walls, flat, by grain: grain k owns entries [wgstart_[k], wgstart_[k+1]), in wall
+  // order; wsum_[wofs_[wl] .. wofs_[wl+1]) are wall wl's entries in id order (the order of its sums).
   std::array<size_t, 7> wofs_{};
+  std::vector<uint32_t> wsum_;
   std::vector<uint32_t> wk_;          // particle index of each entry
   std::vector<unsigned char> wwl_;    // wall of each entry
   std::vector<Vec3> wf_, wt_;
   std::vector<double> wfn_, wkn_, wover_;
   std::vector<unsigned char> wtouch_, wslide_;  // in contact (also at U = 0 with touch_at_zero); sliding
-  std::vector<uint32_t> wgstart_, wgent_;  // per particle, its wall entries in wall order
+  std::vector<uint32_t> wgstart_;
+  std::vector<std::vector<double>> wscratch_;  // per thread: the wall loop's histories and flags
   // Pending histories to import on the next build (restart / topology change).
   std::vector<PairHistory> pending_;
   bool have_pending_ = false;

@@ -62,24 +62,33 @@ TEST(Invariance, PermutingMemoryOrderChangesNothing) {
   }
 }
 
-TEST(Invariance, OneAndTwoThreadsBitIdentical) {
+// Three threads too: the blocks of grains (and with them the wall entries) split unevenly, and the six wall sums
+// are dealt round the threads (each still summed in id order).
+TEST(Invariance, OneTwoAndThreeThreadsBitIdentical) {
   Simulation base = cp::testing::confined_specimen(300, 1e6, 12);
-  Simulation a = base, b = base;
-  a.set_threads(1);
-  b.set_threads(2);
   const Stage st = shear_stage();
+  Simulation a = base;
+  a.set_threads(1);
   a.run_stage(st);
-  b.run_stage(st);
-  for (size_t k = 0; k < a.p.size(); ++k)
-    for (int c = 0; c < 3; ++c) {
-      ASSERT_EQ(a.p.x[k][c], b.p.x[k][c]);
-      ASSERT_EQ(a.p.v[k][c], b.p.v[k][c]);
+  for (int nt : {2, 3}) {
+    Simulation b = base;
+    b.set_threads(nt);
+    b.run_stage(st);
+    for (size_t k = 0; k < a.p.size(); ++k)
+      for (int c = 0; c < 3; ++c) {
+        ASSERT_EQ(a.p.x[k][c], b.p.x[k][c]) << nt << " threads";
+        ASSERT_EQ(a.p.v[k][c], b.p.v[k][c]) << nt << " threads";
+      }
+    for (int w = 0; w < 6; ++w) {
+      EXPECT_EQ(a.wall_pos[w], b.wall_pos[w]) << nt << " threads";
+      EXPECT_EQ(a.wall_force[w], b.wall_force[w]) << nt << " threads";
     }
-  for (int w = 0; w < 6; ++w) EXPECT_EQ(a.wall_pos[w], b.wall_pos[w]);
+  }
 }
 
 // The vectorised pair loop exists once per instruction set and in two forms (one material: parameters
-// broadcast; several: gathered per pair): each must give the bits of the scalar baseline. In the
+// broadcast; several: gathered per pair), the wall loop once per instruction set: each must give the bits of
+// the scalar baseline. In the
 // two-material case grains of every other id are softer and rougher.
 TEST(Invariance, PairKernelInstructionSetsBitIdentical) {
   const Simulation confined = cp::testing::confined_specimen(300, 1e6, 14);

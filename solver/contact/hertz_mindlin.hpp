@@ -122,32 +122,41 @@ struct HertzMindlin {
     return sl;
   }
 
-  // Grain-wall: R* = R (flat rigid wall), branch length l = R - U/2 for the slip velocity and the torque.
+  // Grain-wall on plain components, branch-free (the wall loop vectorises it across entries): R* = R (flat
+  // rigid wall), branch length l = R - U/2 for the slip velocity and the torque. n: wall normal into the
+  // specimen, dv = v - v_wall; out: new history h, force f and torque tq on the grain, F_n, dF_n/dU.
   template <bool kUpdate>
-  [[gnu::always_inline]] static inline void wall(const WallIn& in, const double* prm, double dt, WallOut& out) {
-    const Params p{prm[0], prm[1], prm[2]};
-    const double l = in.R - 0.5 * in.U;
-    Result res;
+  [[gnu::always_inline]] static inline bool wall_lanes(const double n[3], double U, double R, const double dv[3],
+                                                       const double w[3], const double h0[3], double Estar,
+                                                       double Gstar, double mu, double dt, double h[3], double f[3],
+                                                       double tq[3], double& fn, double& kt) {
+    const double l = R - 0.5 * U;
+    double kn;
+    bool sl;
     if constexpr (kUpdate) {
-      Geometry g;
-      g.n = in.n;
-      g.overlap = in.U;
-      g.Rstar = in.R;
-      g.vrel = in.dv - (l * in.w).cross(g.n);
-      res = evaluate(g, in.h0, p, dt);
+      const double c[3] = {l * w[0], l * w[1], l * w[2]};
+      const double vr[3] = {dv[0] - (c[1] * n[2] - c[2] * n[1]), dv[1] - (c[2] * n[0] - c[0] * n[2]),
+                            dv[2] - (c[0] * n[1] - c[1] * n[0])};
+      sl = lanes(n, U, R, vr, h0, Estar, Gstar, mu, dt, h, fn, kn);
     } else {
-      double s[3], kn;
-      res.sliding = lanes_setup(in.U, in.R, in.h0.data(), p.Estar, p.mu, s, res.fn, kn);
-      res.kn_tangent = 1.5 * kn;
-      res.shear = Vec3(s[0], s[1], s[2]);
-      res.force = res.fn * in.n + res.shear;
+      sl = lanes_setup(U, R, h0, Estar, mu, h, fn, kn);
     }
-    out.h = res.shear;
-    out.force = res.force;
-    out.torque = -l * in.n.cross(res.shear);
-    out.fn = res.fn;
-    out.kn_tangent = res.kn_tangent;
-    out.sliding = res.sliding;
+    kt = 1.5 * kn;
+    const double cr[3] = {n[1] * h[2] - n[2] * h[1], n[2] * h[0] - n[0] * h[2], n[0] * h[1] - n[1] * h[0]};
+    for (int a = 0; a < 3; ++a) {
+      f[a] = fn * n[a] + h[a];
+      tq[a] = -l * cr[a];
+    }
+    return sl;
+  }
+  template <bool kUpdate>
+  static void wall(const WallIn& in, const double* prm, double dt, WallOut& out) {
+    double h[3], f[3], tq[3];
+    out.sliding = wall_lanes<kUpdate>(in.n.data(), in.U, in.R, in.dv.data(), in.w.data(), in.h0.data(), prm[0], prm[1],
+                                      prm[2], dt, h, f, tq, out.fn, out.kn_tangent);
+    out.h = Vec3(h[0], h[1], h[2]);
+    out.force = Vec3(f[0], f[1], f[2]);
+    out.torque = Vec3(tq[0], tq[1], tq[2]);
   }
 
   static Result evaluate(const Geometry& g, const Vec3& shear_old, const Params& p, double dt) {

@@ -93,31 +93,41 @@ struct LammpsMindlinLaw {
     return tangential<kUpdate>(n, fn, a, vtr, h0, ktc, mu, dt, h, ft);
   }
 
-  // fix wall/gran: R* = R, slip arm and torque arm the full radius R.
+  // fix wall/gran: R* = R, slip arm and torque arm the full radius R (plain components, branch-free: the wall
+  // loop vectorises it across entries).
   template <bool kUpdate>
-  static void wall(const WallIn& in, const double* prm, double dt, WallOut& out) {
-    const double U = in.U, R = in.R;
-    const double n[3] = {in.n[0], in.n[1], in.n[2]};
+  [[gnu::always_inline]] static inline bool wall_lanes(const double n[3], double U, double R, const double dv[3],
+                                                       const double w[3], const double h0[3], double knc, double ktc,
+                                                       double mu, double dt, double h[3], double f[3], double tq[3],
+                                                       double& fn, double& kt) {
     const double a = std::sqrt(U * R);
-    const double fn = prm[0] * U * a;
-    const double vnnr = in.dv[0] * n[0] + in.dv[1] * n[1] + in.dv[2] * n[2];
+    fn = knc * U * a;
+    const double vnnr = dv[0] * n[0] + dv[1] * n[1] + dv[2] * n[2];
     double wr[3], vt[3];
     for (int c = 0; c < 3; ++c) {
-      vt[c] = in.dv[c] - n[c] * vnnr;
-      wr[c] = R * in.w[c];
+      vt[c] = dv[c] - n[c] * vnnr;
+      wr[c] = R * w[c];
     }
     const double vtr[3] = {vt[0] - (n[2] * wr[1] - n[1] * wr[2]), vt[1] - (n[0] * wr[2] - n[2] * wr[0]),
                            vt[2] - (n[1] * wr[0] - n[0] * wr[1])};
-    double h[3], fs[3];
-    out.sliding = tangential<kUpdate>(n, fn, a, vtr, in.h0.data(), prm[1], prm[2], dt, h, fs);
-    out.h = Vec3(h[0], h[1], h[2]);
-    out.fn = fn;
-    out.kn_tangent = 1.5 * prm[0] * a;
+    double fs[3];
+    const bool sl = tangential<kUpdate>(n, fn, a, vtr, h0, ktc, mu, dt, h, fs);
+    kt = 1.5 * knc * a;
     const double tor[3] = {n[1] * fs[2] - n[2] * fs[1], n[2] * fs[0] - n[0] * fs[2], n[0] * fs[1] - n[1] * fs[0]};
     for (int c = 0; c < 3; ++c) {
-      out.force[c] = n[c] * fn + fs[c];
-      out.torque[c] = -R * tor[c];
+      f[c] = n[c] * fn + fs[c];
+      tq[c] = -R * tor[c];
     }
+    return sl;
+  }
+  template <bool kUpdate>
+  static void wall(const WallIn& in, const double* prm, double dt, WallOut& out) {
+    double h[3], f[3], tq[3];
+    out.sliding = wall_lanes<kUpdate>(in.n.data(), in.U, in.R, in.dv.data(), in.w.data(), in.h0.data(), prm[0], prm[1],
+                                      prm[2], dt, h, f, tq, out.fn, out.kn_tangent);
+    out.h = Vec3(h[0], h[1], h[2]);
+    out.force = Vec3(f[0], f[1], f[2]);
+    out.torque = Vec3(tq[0], tq[1], tq[2]);
   }
 };
 

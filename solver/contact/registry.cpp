@@ -11,11 +11,17 @@ constexpr PairKernel kernel_of(int isa) {
   return isa == 2 ? &pair_kernel_avx512<Law, kOne, kUpdate>
                   : isa == 1 ? &pair_kernel_avx2<Law, kOne, kUpdate> : &pair_kernel_base<Law, kOne, kUpdate>;
 }
+template <class Law, bool kUpdate>
+constexpr WallKernel wall_kernel_of(int isa) {
+  return isa == 2 ? &wall_kernel_avx512<Law, kUpdate> : isa == 1 ? &wall_kernel_avx2<Law, kUpdate> : &wall_kernel_base<Law, kUpdate>;
+}
 template <class Law>
 constexpr ContactLawRow row(std::string_view key, std::string_view source) {
   ContactLawRow r{key, source, Law::kHistory, &Law::params, &Law::wall_params, {}, {&Law::template wall<false>,
-                  &Law::template wall<true>}, {&wall_kernel<Law, false>, &wall_kernel<Law, true>}, &Law::normal_force};
+                  &Law::template wall<true>}, {}, &Law::normal_force};
   for (int isa = 0; isa < 3; ++isa) {
+    r.wall_loop[isa][0] = wall_kernel_of<Law, false>(isa);
+    r.wall_loop[isa][1] = wall_kernel_of<Law, true>(isa);
     r.kernel[isa][0][0] = kernel_of<Law, false, false>(isa);
     r.kernel[isa][0][1] = kernel_of<Law, false, true>(isa);
     r.kernel[isa][1][0] = kernel_of<Law, true, false>(isa);

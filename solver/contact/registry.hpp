@@ -23,7 +23,7 @@ struct ContactLawRow {
   LawParams (*wall_params)(const WallConstants&);
   PairKernel kernel[3][2][2];  // [instruction set: 0 baseline, 1 AVX2, 2 AVX-512][one material][update history]
   WallEval wall[2];            // [update history]: one grain-wall contact (tests, outputs)
-  WallKernel wall_loop[2];     // [update history]: the solver's wall loop (wall_kernel.hpp)
+  WallKernel wall_loop[3][2];  // [instruction set][update history]: the solver's wall loop (wall_kernel.hpp)
   double (*normal_force)(double U, double Rstar, const double* prm);
 };
 
