@@ -32,8 +32,8 @@ Section<JobConfig> job_section() {
        field(&JobConfig::checkpoint)},
       {"progress_interval", "steps", ge(1), "steps between history rows", field(&JobConfig::progress_interval)},
       {"checkpoint_interval", "steps", capped(ge(0), 1e12),
-       "steps between checkpoints of the running state along the path (checkpoint.h5, written atomically; a job.checkpoint "
-       "for a new job; run --resume restarts from the last finished phase or probe; 0: none)",
+       "steps between checkpoints of the running state along the path (checkpoint.h5, written atomically: run --resume "
+       "continues a leg or hold from the last one, bit-identically; also a job.checkpoint for a new job; 0: none)",
        field(&JobConfig::checkpoint_interval)},
   };
   s.check = [](JobConfig& c, Document& d, const std::string&) {
@@ -92,7 +92,7 @@ Section<JobConfig> triaxial_section() {
   return s;
 }
 
-const Range* job_key_range(const std::string& key);
+const Row<JobConfig>* job_key_row(const std::string& key);
 
 Section<CalibParameter> parameter_section() {
   Section<CalibParameter> s{"parameters", "one calibrated parameter"};
@@ -110,10 +110,11 @@ Section<CalibParameter> parameter_section() {
     if (p.log && !(p.lo > 0)) d.fail(path + ".lo", "a log-scaled parameter needs lo > 0");
     if (!(p.lo >= 0)) d.fail(path + ".lo", "must be >= 0");
     // The search box lies within the range of the key it sets: every trial is a job the job file would accept.
-    const Range* r = job_key_range(p.key);
+    const Row<JobConfig>* row = job_key_row(p.key);
     for (const auto& [k, v] : {std::pair<const char*, double>{".lo", p.lo}, {".hi", p.hi}})
-      if (r && !r->contains(v))
-        d.fail(path + k, "must be " + r->violated_by(v) + ", the range of " + p.key + " (got " + format_number(v) + ")");
+      if (row && !row->range.contains(v))
+        d.fail(path + k, "must be " + row->range.violated_by(v) + ", the range of " + p.key + " (got " + format_number(v) + ")");
+    if (row) p.unit = row->unit.empty() ? "-" : row->unit, p.description = row->doc;  // the trial log's column metadata
   };
   return s;
 }
@@ -185,6 +186,8 @@ kind = "envelope"
 [oedometer]
 points = [31.5e6]
 rate = 80.0
+[probe]
+energy_ledger = true
 )";
 
 const char* kDefaultHeader = R"(# crushprobe default job: the paper's point A (ยง4.2) on the small specimen. The small specimen (paper
@@ -192,7 +195,9 @@ const char* kDefaultHeader = R"(# crushprobe default job: the paper's point A (ย
 # to sigma_z = 31.5 MPa (point A: the leg stops exactly there and the state is held until no grain has broken
 # for 20000 steps), and probed: 16 stress directions + DC x 3 models (reference, non-crushable, elastic;
 # paper ยง3.2), |ds| = 1 % of sigma_1 (Table 4's convention). Writes the envelope table (CSV + HDF5), its fits,
-# its plot, the per-probe crushing events and the proximity spectrum at A. About 12 minutes on 2 cores.
+# its plot, the per-probe crushing events and the proximity spectrum at A, and the energy balance of every
+# probe (probe.energy_ledger: work, stored energy, dissipation by sliding, damping and crushing, closure).
+# About 12 minutes on 2 cores.
 # mu, sigma_lim0 and var: Table 1 of the paper is unknown; calibrated together to its Table 2 (mid specimen,
 # 10397 grains, A-B-C) with `crushprobe calibrate verification/calibration/calib_table2_mid.toml`
 # (verification/calibration/README.md). G and nu are first guesses the calibration kept.
@@ -205,12 +210,12 @@ const char* kDefaultHeader = R"(# crushprobe default job: the paper's point A (ย
 const FileKind<JobConfig>& job_file_kind();
 
 namespace {
-// The range of a job-file key ("material.G"); nullptr when there is no such key.
-const Range* job_key_range(const std::string& key) {
+// The schema row of a job-file key ("material.G": range, unit, doc); nullptr when there is no such key.
+const Row<JobConfig>* job_key_row(const std::string& key) {
   const size_t dot = key.find('.');
   for (const Section<JobConfig>& s : job_file_kind().sections)
     if (s.name == key.substr(0, dot))
-      if (const Row<JobConfig>* r = find_row(s, key.substr(dot + 1))) return &r->range;
+      if (const Row<JobConfig>* r = find_row(s, key.substr(dot + 1))) return r;
   return nullptr;
 }
 }  // namespace

@@ -11,11 +11,16 @@ namespace cp {
 double ProbeResult::alpha_strain_rendulic() const { return Rendulic::of(dstrain).angle_deg(); }
 double ProbeResult::alpha_strain_xz() const { return angle_deg(dstrain[2], 0.5 * (dstrain[0] + dstrain[1])); }
 
-std::array<double, 3> probe_increment(const ProbeSpec& p, const State& s) {
+double probe_magnitude(const ProbeSpec& p, const State& s) {
   double mag = p.magnitude;
   if (p.magnitude_of == "p") mag *= s.mean_stress();
   else if (p.magnitude_of == "sigma1") mag *= std::max({s.stress[0], s.stress[1], s.stress[2]});
   else if (p.magnitude_of != "absolute") throw InputError("probe.magnitude_of must be absolute, p or sigma1");
+  return mag;
+}
+
+std::array<double, 3> probe_increment(const ProbeSpec& p, const State& s) {
+  const double mag = probe_magnitude(p, s);
   const double a = p.alpha_deg * kPi / 180.0;
   double dsx, dsz;
   if (p.convention == "rendulic") {
@@ -130,7 +135,12 @@ ProbeResult run_probe(const Simulation& start, const ProbeSpec& spec, ModelMode 
   const double mass0 = solid_mass(sim);  // true masses (no density scaling), as the crushing bookkeeping
   std::array<double, 3> to;
   for (int a = 0; a < 3; ++a) to[a] = s0.stress[a] + r.dsigma[a];
+  if (spec.energy_ledger) sim.set_energy_ledger(true);
   drive_stress_path(sim, spec, s0.stress, to, dnorm, r);
+  if (spec.energy_ledger) {
+    r.has_energy = true;
+    r.energy = sim.energy_since_start();
+  }
   if (frames) {
     frames->snapshot(sim);
     if (hook) frames->write_events(std::vector<CrushEvent>(hook->events().begin() + std::min(ids0, hook->events().size()), hook->events().end()));

@@ -221,6 +221,7 @@ void Simulation::step() {
     forces_and_integrate(true);
     const double t1 = par::wtime();
     servo_and_move_walls();
+    if (energy_on_) energy_after_step();  // (counted with the servo)
     ++step_count;
     time += dt;
     const double t2 = par::wtime();
@@ -235,8 +236,9 @@ void Simulation::step() {
     pr.steps++;
     return;
   }
-  forces_and_integrate(true);
+  forces_and_integrate(true);  // (the energy ledger takes the state before the step in there, after any rebuild)
   servo_and_move_walls();
+  if (energy_on_) energy_after_step();
   ++step_count;
   time += dt;
   if (hook) hook->after_step(*this);

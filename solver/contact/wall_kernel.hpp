@@ -36,10 +36,12 @@ struct WallKernelArgs {
   double* wover;
   unsigned char* wtouch;
   unsigned char* wslide;
+  double* energy = nullptr;  // the energy ledger's loop only: 4 per entry (the law's en[4]; non-contacts zeros)
 };
 using WallKernel = void (*)(const WallKernelArgs&, size_t c0, size_t c1, std::vector<double>& scratch);
 
-template <class Law, bool kUpdate>
+// kEnergy: the energy ledger's copy (solver/energy.hpp), picked by the solver only while the ledger is on.
+template <class Law, bool kUpdate, bool kEnergy = false>
 [[gnu::always_inline]] inline void wall_kernel_body(const WallKernelArgs& A, size_t c0, size_t c1,
                                                     std::vector<double>& scratch) {
   constexpr size_t kS = 16;  // scratch per entry: h0[3], n[3], wall velocity[3], U, touch | h[3], sliding
@@ -77,6 +79,7 @@ template <class Law, bool kUpdate>
   double* __restrict wfn = A.wfn;
   double* __restrict wkn = A.wkn;
   double* __restrict wover = A.wover;
+  double* __restrict energy = A.energy;  // (restrict, as the pair kernel's)
   const double dt = A.dt;
   // Pass 2, vectorised across entries: the law.
 #pragma GCC ivdep
@@ -90,9 +93,9 @@ template <class Law, bool kUpdate>
     const double w[3] = {W[b], W[b + 1], W[b + 2]};
     const double h0[3] = {s[0], s[1], s[2]};
     const uint32_t bp = 3 * (uint32_t)mat[k];
-    double h[3], f[3], tq[3], fn, kt;
-    const bool sl = Law::template wall_lanes<kUpdate>(n, U, R[k], dv, w, h0, wp[bp], wp[bp + 1], wp[bp + 2], dt, h,
-                                                      f, tq, fn, kt);
+    double h[3], f[3], tq[3], fn, kt, en[4];
+    const bool sl = Law::template wall_lanes<kUpdate, kEnergy>(n, U, R[k], dv, w, h0, wp[bp], wp[bp + 1],
+                                                               wp[bp + 2], dt, h, f, tq, fn, kt, en);
     for (int q = 0; q < 3; ++q) {
       wf[3 * c + q] = touch ? f[q] : 0.0;
       wt[3 * c + q] = touch ? tq[q] : 0.0;
@@ -102,6 +105,8 @@ template <class Law, bool kUpdate>
     wkn[c] = touch ? kt : 0.0;
     wover[c] = touch ? U : 0.0;
     s[14] = (touch & sl) ? 1.0 : 0.0;
+    if constexpr (kEnergy)
+      for (int e = 0; e < 4; ++e) energy[4 * c + e] = touch ? en[e] : 0.0;
   }
   for (size_t c = c0; c < c1; ++c) {  // pass 3: histories and flags back
     const double* s = sc + kS * (c - c0);
@@ -111,19 +116,19 @@ template <class Law, bool kUpdate>
   }
 }
 
-template <class Law, bool kUpdate>
+template <class Law, bool kUpdate, bool kEnergy = false>
 __attribute__((target("avx512f,prefer-vector-width=512"))) void wall_kernel_avx512(const WallKernelArgs& A, size_t c0,
                                                                                      size_t c1, std::vector<double>& s) {
-  wall_kernel_body<Law, kUpdate>(A, c0, c1, s);
+  wall_kernel_body<Law, kUpdate, kEnergy>(A, c0, c1, s);
 }
-template <class Law, bool kUpdate>
+template <class Law, bool kUpdate, bool kEnergy = false>
 __attribute__((target("avx2"))) void wall_kernel_avx2(const WallKernelArgs& A, size_t c0, size_t c1,
                                                       std::vector<double>& s) {
-  wall_kernel_body<Law, kUpdate>(A, c0, c1, s);
+  wall_kernel_body<Law, kUpdate, kEnergy>(A, c0, c1, s);
 }
-template <class Law, bool kUpdate>
+template <class Law, bool kUpdate, bool kEnergy = false>
 void wall_kernel_base(const WallKernelArgs& A, size_t c0, size_t c1, std::vector<double>& s) {
-  wall_kernel_body<Law, kUpdate>(A, c0, c1, s);
+  wall_kernel_body<Law, kUpdate, kEnergy>(A, c0, c1, s);
 }
 
 }  // namespace cp
