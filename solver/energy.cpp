@@ -62,8 +62,8 @@ void Simulation::energy_after_step() {
       fric += e[3];
       if (fresh && (is_fresh(k) || is_fresh(pj_[q]))) frag += e[0];
     }
-  for (size_t c = 0; c < wk_.size(); ++c) {
-    const double* e = wen_.data() + 4 * c;
+  for (const uint32_t c : wsum_) {  // (entries are stored by grain; wsum_ lists them wall by wall, in id order)
+    const double* e = wen_.data() + 4 * (size_t)c;
     en += e[0];
     et += e[1];
     et0 += e[2];
@@ -123,10 +123,10 @@ void Simulation::energy_remove(const std::vector<char>& dead) {
       kr += 0.5 * inertia_[k] * p.w[k].squaredNorm();
     }
   }
-  for (size_t c = 0; c < wk_.size(); ++c)
+  for (const uint32_t c : wsum_)
     if (dead[wk_[c]]) {
-      en += wen_[4 * c];
-      et += wen_[4 * c + 1];
+      en += wen_[4 * (size_t)c];
+      et += wen_[4 * (size_t)c + 1];
     }
   EnergyTotals& E = energy_;
   E.crushing += en + et + kt + kr;

@@ -293,3 +293,84 @@ TEST(EnergyLedger, ProbeClosureWithinOnePercent) {
     }
   }
 }
+
+namespace {
+// The ledger's stored energies of the last evaluation, summed apart from the law's closed forms (pairs and walls
+// separately): Hertz 2/5 F_n U, and the tangential spring of the history h, |h|^2 / (2 k_t) for a force history
+// (hertz_mindlin, lammps_mindlin_force), k_t |h|^2 / 2 for a displacement history (lammps_mindlin).
+struct Stored { double pair_n = 0, pair_t = 0, wall_n = 0, wall_t = 0; };
+Stored stored_energies(const Simulation& s) {
+  const ContactLawRow& law = contact_law(s.prm.contact_law);
+  const double kf = s.prm.contact_law == "hertz_mindlin" ? 8.0 : 1.0;  // k_t = kf prm[1] a
+  const bool force_history = s.prm.contact_law != "lammps_mindlin";
+  auto spring = [&](const Vec3& h, double kt) { return force_history ? h.squaredNorm() / (2 * kt) : 0.5 * kt * h.squaredNorm(); };
+  Stored e;
+  s.for_each_contact([&](const Simulation::ContactView& c) {
+    const int mi = s.p.mat[c.i], mj = s.p.mat[c.j];
+    const LawParams pp = law.params(s.materials[mi], s.effective_mu(mi), s.materials[mj], s.effective_mu(mj));
+    const double Rs = s.p.r[c.i] * s.p.r[c.j] / (s.p.r[c.i] + s.p.r[c.j]);
+    e.pair_n += 0.4 * law.normal_force(c.overlap, Rs, pp.v) * c.overlap;
+    e.pair_t += spring(c.history, kf * pp.v[1] * std::sqrt(Rs * c.overlap));
+  });
+  s.for_each_wall_contact_detail([&](const Simulation::WallContactDetail& c) {
+    const LawParams wp = law.wall_params(s.wall_params(s.p.mat[c.i]));
+    e.wall_n += 0.4 * c.fn * c.overlap;
+    e.wall_t += spring(c.history, kf * wp.v[1] * std::sqrt(s.p.r[c.i] * c.overlap));
+  });
+  return e;
+}
+}  // namespace
+
+// The ledger's wall loop is the vectorised one (wall_kernel.hpp, kEnergy): for every law, with frictional walls,
+// a run is bit-identical with the ledger on or off, the ledger's totals are the same for every instruction set and
+// thread count, and its stored energies are the pairs' plus the walls' (both nonzero), summed apart.
+TEST(EnergyLedger, WallLoopEveryLawAndInstructionSet) {
+  const Simulation confined = cp::testing::confined_specimen(300, 1e6, 15);
+  Stage st;
+  st.axis[2].mode = AxisControl::Mode::Strain;
+  st.axis[2].rate = 0.5;
+  st.max_steps = 1500;
+  for (const char* key : {"hertz_mindlin", "lammps_mindlin", "lammps_mindlin_force"}) {
+    Simulation base = confined;
+    base.prm.contact_law = key;
+    base.wall_material.mu = 0.35;
+    if (std::string(key) != "hertz_mindlin") {  // the paper's shear forces are no displacement history
+      base.import_pair_histories({});
+      for (auto& ws : base.wall_shear) std::fill(ws.begin(), ws.end(), Vec3::Zero());
+      base.init();
+    }
+    Simulation off = base;
+    off.set_threads(1);
+    off.set_kernel_isa(KernelIsa::Baseline);
+    off.run_stage(st);
+    std::vector<Simulation> on;
+    for (KernelIsa isa : {KernelIsa::Baseline, KernelIsa::Avx2, KernelIsa::Avx512})
+      if (kernel_isa_supported(isa)) {
+        on.push_back(base);
+        on.back().set_threads(isa == KernelIsa::Avx2 ? 2 : 1);
+        on.back().set_kernel_isa(isa);
+      }
+    for (Simulation& s : on) {
+      s.set_energy_ledger(true);
+      s.run_stage(st);
+      EXPECT_EQ(positions(s), positions(off)) << key;
+      EXPECT_EQ(velocities(s), velocities(off)) << key;
+      const EnergyTotals &a = on.front().energy(), &b = s.energy();
+      EXPECT_EQ(a.boundary_work, b.boundary_work) << key;
+      EXPECT_EQ(a.friction, b.friction) << key;
+      EXPECT_EQ(a.tangential_history, b.tangential_history) << key;
+      EXPECT_EQ(a.elastic_normal, b.elastic_normal) << key;
+      EXPECT_EQ(a.elastic_tangential, b.elastic_tangential) << key;
+    }
+    const Simulation& s = on.front();
+    const Stored e = stored_energies(s);
+    std::printf("%s: pairs %.6e + %.6e J, walls %.6e + %.6e J; ledger %.6e + %.6e J, friction %.4e J\n", key,
+                e.pair_n, e.pair_t, e.wall_n, e.wall_t, s.energy().elastic_normal, s.energy().elastic_tangential,
+                s.energy().friction);
+    EXPECT_GT(e.wall_n, 0) << key;
+    EXPECT_GT(e.wall_t, 0) << key;
+    // The same formulas, summed in another order: round-off (a few hundred terms).
+    EXPECT_NEAR(s.energy().elastic_normal / (e.pair_n + e.wall_n), 1.0, 1e-12) << key;
+    EXPECT_NEAR(s.energy().elastic_tangential / (e.pair_t + e.wall_t), 1.0, 1e-12) << key;
+  }
+}

@@ -23,11 +23,11 @@ struct ContactLawRow {
   LawParams (*wall_params)(const WallConstants&);
   PairKernel kernel[3][2][2];  // [instruction set: 0 baseline, 1 AVX2, 2 AVX-512][one material][update history]
   WallEval wall[2];            // [update history]: one grain-wall contact (tests, outputs)
-  WallKernel wall_loop[2];     // [update history]: the solver's wall loop (wall_kernel.hpp)
+  WallKernel wall_loop[3][2];  // [instruction set][update history]: the solver's wall loop (wall_kernel.hpp)
   double (*normal_force)(double U, double Rstar, const double* prm);
   // The energy ledger's copies (solver/energy.hpp; history updated): they also store the per-contact energies.
   PairKernel energy_kernel[3][2];  // [instruction set][one material]
-  WallKernel energy_wall_loop;
+  WallKernel energy_wall_loop[3];  // [instruction set]
 };
 
 std::span<const ContactLawRow> contact_laws();
