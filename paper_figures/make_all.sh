@@ -59,9 +59,9 @@ draw mid_A_split/fig11_split.png mid_A_split/A__split57.csv mid_A_split/A__split
   plot_split.py ../mid_point_A/envelope.csv 57=A__split57.csv delete=A__splitdelete.csv fig11_split.png
 draw mid_oedometer_split/fig10_oedometer_split.png mid_oedometer_split/split57/oedometer_path.csv mid_oedometer_split/splitdelete/oedometer_path.csv -- \
   plot_oedometer.py split14/oedometer_path.csv split57/oedometer_path.csv splitdelete/oedometer_path.csv -o fig10_oedometer_split.png
-# Beyond the paper (issue 17): the energy balance of the probes at A (small) and the pure-crushing variants
+# Beyond the paper (issue 17): the energy balance of the probes at A (small); Fig. 9 with both pure-crushing variants
 draw small_A_energy/energy.png small_A_energy/envelope.csv -- plot_energy.py envelope.csv energy.png
-draw small_A_pure/fig09_pure_crushing.png small_A_pure/A__base.csv -- plot_methods.py A__base.csv A__base.csv .
+draw mid_A_pure/fig09_pure_crushing.png mid_A_pure/A__base.csv mid_point_A/envelope.csv -- plot_methods.py ../mid_point_A/envelope.csv A__base.csv .
 # Figs 16-22: the Table-4 campaign
 T=table4_mid
 draw $T/fig16_radial_paths.png $T/paths $T/tables/states.csv -- plot_radial.py . fig16_radial_paths.png

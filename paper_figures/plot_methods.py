@@ -142,7 +142,7 @@ def main():
         figlib.legend_below(a, ncol=2)
         b.set_xlim(0, 360), b.set_xticks(range(0, 361, 45)), b.set_xlabel(xlabel)
         figlib.power_label(b, "y", r"$|\Delta\varepsilon^{pc}|$")
-        b.set_title("b) plastic-crushing magnitude by the two methods", fontsize=9)
+        b.set_title("b) plastic-crushing magnitude: parallel probes and pure crushing", fontsize=9)
         figlib.legend_below(b, ncol=1)
         figlib.save_png(fig, os.path.join(out, "fig09_pure_crushing.png"), meta)
         plt.close(fig)

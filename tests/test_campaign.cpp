@@ -154,13 +154,14 @@ ig_stop = 0.8
 }
 
 TEST(Campaign, ResumesBitIdenticallyWithoutRecomputing) {
-  const std::string models = R"(["reference", "noncrushable", "elastic", "load_unload_reference", "load_unload_noncrushable", "pure_crushing"])";
+  const std::string models = R"(["reference", "noncrushable", "elastic", "load_unload_reference", "load_unload_noncrushable", "pure_crushing",
+                                  "pure_crushing_probed"])";
   const Campaign full = load_campaign(make_campaign("full", models));
   CampaignRunOptions o;
   o.threads = 2;
   o.progress = false;
   const CampaignRunStats a = run_campaign(full, o);
-  EXPECT_EQ(a.computed, 12u);
+  EXPECT_EQ(a.computed, 14u);
   ASSERT_EQ(gather_campaign(full), 1u);
   const auto ref = result_files(full);
 
@@ -170,10 +171,10 @@ TEST(Campaign, ResumesBitIdenticallyWithoutRecomputing) {
   o.max_tasks = 5;
   const CampaignRunStats b = run_campaign(part, o);
   EXPECT_EQ(b.computed, 5u);
-  EXPECT_EQ(b.remaining, 7u);
+  EXPECT_EQ(b.remaining, 9u);
   EXPECT_THROW(gather_campaign(part), InputError);
   // One worker takes the tasks in the dispatcher's order: the 5 finished are the 5 longest by the prior
-  // estimate (load-unload reference, pure crushing of both directions, a reference probe).
+  // estimate (pure crushing at sigma + ds and load-unload reference of both directions, a pure crushing).
   const auto tasks = part.tasks();
   std::vector<size_t> finished, all;
   for (size_t k = 0; k < tasks.size(); ++k) {
@@ -197,7 +198,7 @@ TEST(Campaign, ResumesBitIdenticallyWithoutRecomputing) {
   o.max_tasks = -1;
   const CampaignRunStats c = run_campaign(part, o);
   EXPECT_EQ(c.skipped, 3u);
-  EXPECT_EQ(c.computed, 9u);
+  EXPECT_EQ(c.computed, 11u);
   EXPECT_EQ(result_files(part), ref);  // bit-identical, and independent of the thread count
   const CampaignRunStats d = run_campaign(part, o);
   EXPECT_EQ(d.computed, 0u);
@@ -212,7 +213,7 @@ TEST(Campaign, ResumesBitIdenticallyWithoutRecomputing) {
     ADD_FAILURE() << "no column " << n;
     return std::vector<double>(2, 0.0);
   };
-  for (const char* n : {"de_r_pu", "de_z_pu", "de_r_pc", "de_z_pc", "de_r_pc_lu", "de_z_pc_lu", "eq15_error"}) col(n);
+  for (const char* n : {"de_r_pu", "de_z_pu", "de_r_pc", "de_z_pc", "de_r_pc_lu", "de_z_pc_lu", "eq15_error", "eq15_error_probed"}) col(n);
   EXPECT_GT(col("events_ref")[0], 0.0);
   EXPECT_EQ(col("events_ep")[0], 0.0);
   EXPECT_GT(col("events_pure")[0], 0.0);
@@ -221,10 +222,12 @@ TEST(Campaign, ResumesBitIdenticallyWithoutRecomputing) {
   // 300 grains is not asserted: with 3 events it is of either sign (measured de_z_pc = -6.5e-5).
   EXPECT_GT(col("de_z_pc_lu")[0], 0.0);
   EXPECT_GT(col("de_z_pure")[0], 0.0);
+  EXPECT_EQ(col("events_pure_probed")[0], col("events_pure")[0]);  // the same grains, broken at sigma + ds
+  EXPECT_GT(col("de_z_pure_probed")[0], 0.0);
   std::printf("alpha 90: de_pc (r, z) parallel (%.3e, %.3e), load-unload (%.3e, %.3e), pure (%.3e, %.3e); "
-              "eq15 error %.3f; events %g\n",
+              "eq15 error %.3f (at sigma + ds %.3f); events %g\n",
               col("de_r_pc")[0], col("de_z_pc")[0], col("de_r_pc_lu")[0], col("de_z_pc_lu")[0], col("de_r_pure")[0],
-              col("de_z_pure")[0], col("eq15_error")[0], col("events_ref")[0]);
+              col("de_z_pure")[0], col("eq15_error")[0], col("eq15_error_probed")[0], col("events_ref")[0]);
   fs::remove_all(fs::path(full.source).parent_path());
   fs::remove_all(fs::path(part.source).parent_path());
 }

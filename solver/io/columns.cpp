@@ -12,6 +12,8 @@ const std::vector<ColumnInfo>& column_dictionary() {
       {"dsigma_[xyz]", "Pa", false, "stress increment of the probe on that axis"},
       // (names that a <m> pattern below would also match come first)
       {"eq15_error", "-", false, "|de_ref - de_ep - de_pure| / |de_ref| in the Rendulic plane (paper eq. 15)"},
+      {"eq15_error_probed", "-", false, "|de_ref - de_ep - de_pure_probed| / |de_ref|: eq. 15 with the grains broken at sigma + ds "
+                                       "(pure_crushing_probed)"},
       {"de_ratio_ref_e", "-", false, "|de_ref| / |de_e|: the probe's strain relative to the elastic one (paper Fig. 13)"},
       {"events_fraction_ref", "-", false, "crushing events of the reference probe per grain of the state"},
       {"avalanche_ref", "1", true, "1 if more than 1 % of the grains broke in the reference probe"},
@@ -43,7 +45,8 @@ const std::vector<ColumnInfo>& column_dictionary() {
       {"study", "1", true, "campaign summary: index of the study (names in the attributes study_<i>)"},
       {"component", "1", true, "strain component of the row: 0 total (ref), 1 elastic (e), 2 plastic-uncrushable (ep - e), 3 "
                                "plastic-crushing (ref - ep); campaign summaries also 4 plastic (ref - e), 5 plastic-crushing of the "
-                               "load-unload probes (residual lu_ref - lu_ep), 6 pure crushing (names in the attributes component_<i>)"},
+                               "load-unload probes (residual lu_ref - lu_ep), 6 pure crushing, 7 pure crushing at sigma + ds (names in the "
+                               "attributes component_<i>)"},
       {"fit_A", "-", false, "truncated-cosine fit |de| = A cos(alpha - alpha0) + B: amplitude"},
       {"fit_A_err", "-", false, "standard error of fit_A"},
       {"fit_alpha0_deg", "deg", false, "truncated-cosine fit: direction of the largest strain"},
