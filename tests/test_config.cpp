@@ -94,8 +94,10 @@ TEST(Config, EveryShippedFileParses) {
     if (it->path().extension() != ".toml") continue;
     const std::string text = slurp(it->path());
     SCOPED_TRACE(it->path().string());
-    if (text.find("[[target]]") != std::string::npos) EXPECT_FALSE(load_targets_file(it->path().string()).empty());
-    else if (text.find("[campaign]") != std::string::npos) EXPECT_GT(load_campaign(it->path().string()).tasks().size(), 0u);
+    // The kind by its table headers at the start of a line (a job written by a run mentions them in comments).
+    auto has_header = [&](const std::string& h) { return text.rfind(h, 0) == 0 || text.find("\n" + h) != std::string::npos; };
+    if (has_header("[[target]]")) EXPECT_FALSE(load_targets_file(it->path().string()).empty());
+    else if (has_header("[campaign]")) EXPECT_GT(load_campaign(it->path().string()).tasks().size(), 0u);
     else EXPECT_TRUE(load_job_file(it->path().string()).warnings.empty());
     ++n;
   }
