@@ -66,7 +66,7 @@ std::vector<CampaignTask> Campaign::tasks() const {
         for (TaskModel m : models) {
           CampaignTask t;
           t.state = s, t.study = u, t.direction = d, t.model = m;
-          t.alpha_deg = first_deg + 360.0 * d / directions;
+          t.alpha_deg = std::fmod(first_deg + 360.0 * d / directions, 360.0);  // in [0, 360), as envelope angles()
           t.key = fmt::format("{}/{}/a{:02d}/{}", states[s].name, studies[u].name, d, short_tag(m));
           out.push_back(t);
         }

@@ -153,6 +153,25 @@ ig_stop = 0.8
   bad_c("from = \"B\"\nig_stop = 0.8\n", "from = \"B\"\n", "state[2].prepare.from");  // no stop of its own
 }
 
+// Directions lie in [0, 360) whatever first_deg (as the envelope's): 67.5 + 7 x 45 is 22.5, not 382.5.
+TEST(Campaign, DirectionsWrapIntoOneTurn) {
+  const Campaign c = parse_campaign(R"([campaign]
+name = "w"
+[[state]]
+name = "A"
+checkpoint = "a.h5"
+[probe]
+directions = 8
+first_deg = 67.5
+models = ["elastic"]
+)", "/some/dir/w.toml");
+  std::vector<double> a;
+  for (const CampaignTask& t : c.tasks()) a.push_back(t.alpha_deg);
+  ASSERT_EQ(a.size(), 8u);
+  for (double x : a) EXPECT_TRUE(x >= 0 && x < 360) << x;
+  EXPECT_DOUBLE_EQ(a[7], 22.5);
+}
+
 TEST(Campaign, ResumesBitIdenticallyWithoutRecomputing) {
   const std::string models = R"(["reference", "noncrushable", "elastic", "load_unload_reference", "load_unload_noncrushable", "pure_crushing",
                                   "pure_crushing_probed"])";
