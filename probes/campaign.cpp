@@ -156,21 +156,14 @@ TaskResult run_task(const Campaign& c, const CampaignTask& t, const Simulation& 
       for (int a = 0; a < 3; ++a) r.values.emplace_back(std::string("residual_") + "xyz"[a], lu.residual[a]);
       break;
     }
-    case TaskModel::PureCrushing: {
-      // The reference probe is rerun here (bit-identical to the "reference" task) for the ids that broke.
-      const ProbeResult ref = run_probe(start, ps, ModelMode::Reference, hook);
-      size_t not_in_state = 0;
-      const ProbeResult pc = run_crushing_at_constant_stress(start, ps, cp, ref, &not_in_state);
-      put_probe(r, "", pc);
-      r.values.emplace_back("ref_events", (double)ref.crush_events);
-      r.values.emplace_back("fragments_not_rebroken", (double)not_in_state);
-      break;
-    }
+    case TaskModel::PureCrushing:
     case TaskModel::PureCrushingProbed: {
-      // The same grains broken at the end of the non-crushable probe, under sigma + ds (probes/methods.hpp).
+      // The reference probe is rerun here (bit-identical to the "reference" task) for the ids that broke; they are
+      // broken in the initial state, or at the end of the non-crushable probe under sigma + ds (probes/methods.hpp).
       const ProbeResult ref = run_probe(start, ps, ModelMode::Reference, hook);
       size_t not_in_state = 0;
-      const ProbeResult pc = run_crushing_after_probe(start, ps, cp, ref, &not_in_state);
+      const ProbeResult pc = t.model == TaskModel::PureCrushing ? run_crushing_at_constant_stress(start, ps, cp, ref, &not_in_state)
+                                                                : run_crushing_after_probe(start, ps, cp, ref, &not_in_state);
       put_probe(r, "", pc);
       r.values.emplace_back("ref_events", (double)ref.crush_events);
       r.values.emplace_back("fragments_not_rebroken", (double)not_in_state);
