@@ -613,6 +613,9 @@ int run_job_phases(const JobConfig& c, Simulation& sim, HistoryWriter& hist, std
     const double el = now_s() - tp;
     fmt::print(stderr, "[envelope] probes {}/{}  elapsed {:.0f}s  ETA {:.0f}s\n", done, total, el, el / done * (total - done));
   });
+  // The direction column of every envelope table: alpha in the Rendulic plane, the Lode angle theta in the deviatoric.
+  const bool deviatoric = es.plane == "deviatoric";
+  const char* dir_col = deviatoric ? "theta_sigma_deg" : "alpha_sigma_deg";
   ResultsTable t = env.table();
   t.attrs["density_scale"] = fmt::format("{}", sim.prm.density_scale);
   t.attrs["mass_floor_radius"] = fmt::format("{}", sim.prm.mass_floor_radius);
@@ -634,7 +637,7 @@ int run_job_phases(const JobConfig& c, Simulation& sim, HistoryWriter& hist, std
         }
     }
     ResultsTable ht;
-    const char* hn[7] = {"alpha_sigma_deg", "model", "time", "sx", "sy", "sz", "events"};
+    const char* hn[7] = {dir_col, "model", "time", "sx", "sy", "sz", "events"};
     for (int q = 0; q < 7; ++q) ht.add(hn[q], col[q]);
     ht.attrs["model"] = "0 reference, 1 non-crushable, 2 elastic";
     ht.attrs["units"] = "time [s], sx sy sz [Pa], events: crushing events since the probe started";
@@ -650,7 +653,7 @@ int run_job_phases(const JobConfig& c, Simulation& sim, HistoryWriter& hist, std
         for (int q = 0; q < 13; ++q) col[q].push_back(v[q]);
       }
     ResultsTable et;
-    const char* en[13] = {"alpha_sigma_deg", "order", "step", "time", "id", "generation", "x", "y", "z", "radius", "force",
+    const char* en[13] = {dir_col, "order", "step", "time", "id", "generation", "x", "y", "z", "radius", "force",
                           "limit_force", "mass_lost"};
     for (int q = 0; q < 13; ++q) et.add(en[q], col[q]);
     et.attrs["units"] = "step: from the probe's start; time [s]; x y z radius [m]; force limit_force [N]; mass_lost [kg]";
@@ -664,9 +667,10 @@ int run_job_phases(const JobConfig& c, Simulation& sim, HistoryWriter& hist, std
              s.stress[0] * 1e-6, s.stress[1] * 1e-6, s.stress[2] * 1e-6, s.porosity);
   const char* names[4] = {"total", "elastic", "plastic-uncrushable", "plastic-crushing"};
   for (int k = 0; k < 4; ++k) {
-    fmt::print("{:>20}: |de| truncated-cosine fit A = {:.3e} +- {:.1e}, peak at alpha = {:.1f} +- {:.1f} deg", names[k],
-               sm.cols[1][k], sm.cols[2][k], sm.cols[3][k], sm.cols[4][k]);
+    fmt::print("{:>20}: |de{}| truncated-cosine fit A = {:.3e} +- {:.1e}, peak at {} = {:.1f} +- {:.1f} deg", names[k],
+               deviatoric ? "_dev" : "", sm.cols[1][k], sm.cols[2][k], deviatoric ? "theta" : "alpha", sm.cols[3][k], sm.cols[4][k]);
     if (k >= 2) fmt::print("; flow direction {:.1f} deg (scatter {:.1f}, {} probes)", sm.cols[7][k], sm.cols[8][k], (int)sm.cols[9][k]);
+    if (k >= 2 && deviatoric) fmt::print(", de_vol/|de_dev| {:.3f}", sm.cols[10][k]);
     fmt::print("\n");
   }
   uint64_t ev = 0, flagged = 0;
@@ -679,7 +683,7 @@ int run_job_phases(const JobConfig& c, Simulation& sim, HistoryWriter& hist, std
     flagged += bad;
     per += fmt::format(" {:.1f}:{}/{:.1f}{}", p.ref.alpha_deg, p.ref.crush_events, norm(p.ref.dstrain) / norm(p.el.dstrain), bad ? "!" : "");
   }
-  fmt::print("per probe (alpha: events / |de|/|de_e|, ! = flagged):{}\n", per);
+  fmt::print("per probe ({}: events / |de|/|de_e|, ! = flagged):{}\n", deviatoric ? "theta" : "alpha", per);
   fmt::print("crushing events in reference probes: {}; probes flagged (not equilibrated, overshoot, mass lost > 0.1 %, > 1 % of grains broken): {}\n", ev, flagged);
   // The energy ledger (probe.energy_ledger; solver/energy.hpp): per model, the largest closure error of its probes
   // relative to their boundary work, and the dissipation by mechanism summed over the directions.
@@ -702,7 +706,7 @@ int run_job_phases(const JobConfig& c, Simulation& sim, HistoryWriter& hist, std
   const size_t nprobes = 3 * env.probes.size();
   fmt::print("{} probes in {:.1f} s ({:.2f} s per probe); total wall-clock {:.1f} s\n", nprobes, now_s() - tp,
              (now_s() - tp) / nprobes, now_s() - t0);
-  if (plot_figure("plot_envelope.py", {c.output + "/envelope.csv", c.output + "/envelope.png"}))
+  if (plot_figure(deviatoric ? "plot_deviatoric.py" : "plot_envelope.py", {c.output + "/envelope.csv", c.output + "/envelope.png"}))
     fmt::print("wrote {}/envelope.png\n", c.output);
   fmt::print("wrote {}/envelope.csv, envelope.h5, envelope_summary.csv, history.csv; the probes' initial state is {}\n", c.output,
              initial_state_path(c));

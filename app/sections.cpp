@@ -192,10 +192,19 @@ Section<OedometerSpec> oedometer() {
 Section<EnvelopeSpec> envelope() {
   Section<EnvelopeSpec> s{"envelope", "a response envelope (paper §3.1): regular directions + extra ones"};
   s.rows = {
+      {"plane", "", any(), "rendulic: directions alpha in the Rendulic plane (probe.convention, paper eq 9); deviatoric: true-triaxial "
+                           "probes at fixed p, directions the Lode angle theta (0 axial z compression = Rendulic 125.26, 120 x, "
+                           "240 y compression; probes/deviatoric.hpp)",
+       field(&EnvelopeSpec::plane), {"rendulic", "deviatoric"}},
       {"directions", "", capped(ge(1), 3600), "regular directions over 360 deg (the cap: 0.1 deg apart)", field(&EnvelopeSpec::directions)},
       {"first_deg", "deg", any(), "the first regular direction", field(&EnvelopeSpec::first_deg)},
-      {"extra_deg", "deg", any(), "further directions (125.26 = DC: dsz = -2 dsx, where plastic strains peak)",
+      {"extra_deg", "deg", any(), "further directions (125.26 = DC: dsz = -2 dsx, where plastic strains peak; none by default in the "
+                                  "deviatoric plane, where DC is theta = 0)",
        field(&EnvelopeSpec::extra_deg), {}, {}, true},
+  };
+  // DC is a Rendulic angle: in the deviatoric plane it is theta = 0, a regular direction, so no extra one by default.
+  s.check = [](EnvelopeSpec& e, Document& d, const std::string& path) {
+    if (e.plane == "deviatoric" && !d.has(path + ".extra_deg")) e.extra_deg.clear();
   };
   return s;
 }

@@ -51,6 +51,8 @@ draw mid_point_B/fig15a_gsd_AB.png mid_point_B/gsd_B.csv -- plot_gsd.py gsd_star
 draw mid_point_C/fig15a_gsd_ABC.png mid_point_C/gsd_C.csv mid_point_B/gsd_B.csv -- \
   plot_gsd.py ../mid_point_B/gsd_start.csv ../mid_point_B/gsd_A.csv ../mid_point_B/gsd_B.csv gsd_C.csv fig15a_gsd_ABC.png \
   --label start --label A --label B --label C
+# Beyond the paper (issue 17): the deviatoric-plane envelope at A (paper_figures/jobs/mid_A_deviatoric.toml)
+draw mid_A_deviatoric/deviatoric_A.png mid_A_deviatoric/envelope.csv -- plot_deviatoric.py envelope.csv deviatoric_A.png
 # Figs 8-9: load-unload and pure crushing at A; Figs 10-11 and Table 3: post-breakage rules
 draw mid_A_methods/fig08_load_unload.png mid_A_methods/A__base.csv mid_point_A/envelope.csv -- \
   plot_methods.py ../mid_point_A/envelope.csv A__base.csv .

@@ -5,7 +5,8 @@ probes/paths.cpp run_oedometer and Table2Row::format, probes/campaign.cpp campai
 elastic + two-mechanism plastic response shaped like the paper's point A (crushing flow at ~105 deg,
 uncrushable flow near purely deviatoric, no plastic strain around 250 deg). Used by tests/test_figures.sh.
 Usage: /usr/bin/python3 synthetic.py OUTDIR
-  writes OUTDIR/env/envelope.csv, env/envelope_summary.csv, small/oedometer_path.csv, mid/oedometer_path.csv,
+  writes OUTDIR/env/envelope.csv, env/envelope_summary.csv, dev/envelope.csv + envelope_summary.csv (a
+  deviatoric-plane envelope), small/oedometer_path.csv, mid/oedometer_path.csv,
   tables/<state>__<study>.csv (4 states x 1 study), table2.txt (`crushprobe table2` text) and
   oedometer_stdout.txt (the oedometer job's table)"""
 import math
@@ -113,6 +114,70 @@ def write_envelope(out):
         s["flow_scatter_deg"].append(2.0)
         s["flow_probes_used"].append(8)
     write_table(os.path.join(out, "env", "envelope_summary.csv"), {f"component_{k}": names[k] for k in range(4)}, s)
+
+
+# The deviatoric plane (probes/deviatoric.hpp): e1 = (-1,-1,2)/sqrt(6) (theta 0: axial compression), e2 = (1,-1,0)/sqrt(2).
+E1 = np.array([-1.0, -1.0, 2.0]) / math.sqrt(6.0)
+E2 = np.array([1.0, -1.0, 0.0]) / SQ2
+
+
+def dev_unit(deg):
+    t = np.radians(np.atleast_1d(deg))[:, None]
+    return np.cos(t) * E1[None, :] + np.sin(t) * E2[None, :]
+
+
+def write_deviatoric_envelope(out, ndir=12):
+    """envelope.csv + envelope_summary.csv of an envelope job with envelope.plane = "deviatoric" (Envelope::table,
+    summary_rows): a transversely isotropic elastic compliance, an uncrushable mechanism flowing at theta 20 deg
+    (slightly contractant) and a crushing one at theta 5 deg (strongly contractant), both active near axial
+    compression (theta 0) and off around 180 deg."""
+    theta = np.arange(ndir) * 360.0 / ndir
+    ds = 2e5 * dev_unit(theta)
+    C = np.array([[2.0e-11, -0.6e-11, -0.6e-11], [-0.6e-11, 2.0e-11, -0.6e-11], [-0.6e-11, -0.6e-11, 1.8e-11]])
+    de_e = ds @ C.T
+    m_pu = np.maximum(0.0, 3e-6 * np.cos(np.radians(theta - 10.0)) + 0.5e-6)
+    m_pc = np.maximum(0.0, 9e-6 * np.cos(np.radians(theta)) - 4e-6)
+    vec = lambda m, deg, vol: m[:, None] * (dev_unit(deg) + vol / 3.0)
+    pu, pc = vec(m_pu, 20.0, 0.2), vec(m_pc, 5.0, 0.6)
+    de = {"e": de_e, "ep": de_e + pu, "ref": de_e + pu + pc, "pu": pu, "pc": pc}
+    cols = {"theta_sigma_deg": theta, "dsigma_x": ds[:, 0], "dsigma_y": ds[:, 1], "dsigma_z": ds[:, 2],
+            "dsigma_mean": ds.sum(axis=1) / 3}
+    events = {"ref": np.round(m_pc / 1e-6), "ep": 0 * theta, "e": 0 * theta}
+    for tag in ("ref", "ep", "e"):
+        for k, ax in enumerate("xyz"):
+            cols[f"de_{ax}_{tag}"] = de[tag][:, k]
+        cols["events_" + tag] = events[tag]
+        cols["equilibrated_" + tag] = np.ones(ndir)
+        cols["overshoot_" + tag] = np.zeros(ndir)
+    for tag, v in de.items():
+        d1, d2 = v @ E1, v @ E2
+        cols["de_d1_" + tag], cols["de_d2_" + tag] = d1, d2
+        cols["de_dev_" + tag] = np.hypot(d1, d2)
+        cols["theta_de_" + tag + "_deg"] = np.mod(np.degrees(np.arctan2(d2, d1)), 360)
+        cols["de_vol_" + tag] = v.sum(axis=1)
+    conv = ("deviatoric: theta = atan2(v.e2, v.e1), e1 = (-1,-1,2)/sqrt(6), e2 = (1,-1,0)/sqrt(2), strains compression "
+            "positive; theta 0: axial (z) compression at fixed p (Rendulic alpha 125.26), 120: x compression, 240: y "
+            "compression, 180: axial extension; vol = x + y + z")
+    attrs = dict(ENV_ATTRS, angle_convention=conv, plane="deviatoric")
+    write_table(os.path.join(out, "dev", "envelope.csv"), attrs, cols)
+    names = ["total", "elastic", "plastic_uncrushable", "plastic_crushing"]
+    s = {k: [] for k in ("component", "fit_A", "fit_A_err", "fit_alpha0_deg", "fit_alpha0_err_deg", "fit_B",
+                         "fit_B_err", "flow_direction_deg", "flow_scatter_deg", "flow_probes_used", "flow_vol_ratio")}
+    fits = [(np.nan, np.nan, np.nan), (np.nan, np.nan, np.nan), (3e-6, 10.0, 0.5e-6), (9e-6, 0.0, -4e-6)]
+    for k, tag in enumerate(("ref", "e", "pu", "pc")):
+        d1, d2, vol = cols["de_d1_" + tag], cols["de_d2_" + tag], cols["de_vol_" + tag]
+        m = np.hypot(d1, d2)
+        used = m >= 0.1 * m.max()
+        s["component"].append(k)
+        for name, v in zip(("fit_A", "fit_alpha0_deg", "fit_B"), fits[k]):
+            s[name].append(v)
+        for name in ("fit_A_err", "fit_alpha0_err_deg", "fit_B_err", "flow_scatter_deg"):
+            s[name].append(0.0)
+        s["flow_direction_deg"].append(float(np.mod(np.degrees(np.arctan2(d2[used].sum(), d1[used].sum())), 360)))
+        s["flow_probes_used"].append(int(used.sum()))
+        s["flow_vol_ratio"].append(float(vol[used].sum() / m[used].sum()))
+    write_table(os.path.join(out, "dev", "envelope_summary.csv"),
+                dict({f"component_{k}": names[k] for k in range(4)}, plane="deviatoric", angle_convention=conv), s)
 
 
 def write_oedometer(out):
@@ -255,6 +320,7 @@ def main(out):
     write_campaign_outputs(out)
     write_probe_outputs(out)
     write_envelope(out)
+    write_deviatoric_envelope(out)
     write_oedometer(out)
     write_table2(out)
     write_campaign(out)

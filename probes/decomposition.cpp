@@ -52,4 +52,17 @@ void add_difference_columns(ResultsTable& t, const std::string& name, const std:
   t.add("de_z_" + name, z);
 }
 
+void add_deviatoric_columns(ResultsTable& t, const std::string& tag, const std::vector<std::array<double, 3>>& de) {
+  std::vector<double> d1, d2, mag, theta, vol;
+  for (const auto& v : de) {
+    const Deviatoric d = Deviatoric::of(v);
+    d1.push_back(d.d1), d2.push_back(d.d2), mag.push_back(d.norm()), theta.push_back(d.angle_deg()), vol.push_back(d.vol);
+  }
+  t.add("de_d1_" + tag, d1);
+  t.add("de_d2_" + tag, d2);
+  t.add("de_dev_" + tag, mag);
+  t.add("theta_de_" + tag + "_deg", theta);
+  t.add("de_vol_" + tag, vol);
+}
+
 }  // namespace cp

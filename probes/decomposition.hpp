@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "probes/deviatoric.hpp"
 #include "probes/probe.hpp"
 #include "solver/io/results_table.hpp"
 
@@ -28,5 +29,8 @@ void add_model_columns(ResultsTable& t, const std::string& tag, const std::vecto
 // de_r_<name>, de_z_<name>: the Rendulic components of a - b, one row per direction.
 void add_difference_columns(ResultsTable& t, const std::string& name, const std::vector<std::array<double, 3>>& a,
                             const std::vector<std::array<double, 3>>& b);
+// de_d1_<tag>, de_d2_<tag>, de_dev_<tag>, theta_de_<tag>_deg, de_vol_<tag>: the deviatoric-plane coordinates of
+// each strain increment, their magnitude and direction (Lode angle), and its volumetric part (probes/deviatoric.hpp).
+void add_deviatoric_columns(ResultsTable& t, const std::string& tag, const std::vector<std::array<double, 3>>& de);
 
 }  // namespace cp

@@ -17,6 +17,11 @@
 namespace cp {
 
 namespace {
+// The tables' attribute for deviatoric-plane envelopes (probes/deviatoric.hpp).
+const char* kDeviatoricConvention =
+    "deviatoric: theta = atan2(v.e2, v.e1), e1 = (-1,-1,2)/sqrt(6), e2 = (1,-1,0)/sqrt(2), strains compression positive; "
+    "theta 0: axial (z) compression at fixed p (Rendulic alpha 125.26), 120: x compression, 240: y compression, "
+    "180: axial extension; vol = x + y + z";
 struct FitData {
   const std::vector<double>* a;
   const std::vector<double>* y;
@@ -121,7 +126,9 @@ std::vector<double> EnvelopeSpec::angles() const {
 
 Envelope run_envelope(const Simulation& start, const EnvelopeSpec& spec, const CrushModel* crush, const ProbeProgress& progress) {
   if (spec.directions < 1) throw InputError("envelope.directions must be >= 1");
+  if (spec.plane != "rendulic" && spec.plane != "deviatoric") throw InputError("envelope.plane must be rendulic or deviatoric");
   Envelope env;
+  env.plane = spec.plane;
   const std::vector<double> angles = spec.angles();
   env.grains = start.p.size();
   env.probes.resize(angles.size());
@@ -140,6 +147,7 @@ Envelope run_envelope(const Simulation& start, const EnvelopeSpec& spec, const C
     const auto [d, m] = jobs[j];
     ProbeSpec ps = spec.probe;
     ps.alpha_deg = angles[d];
+    if (spec.plane == "deviatoric") ps.convention = "deviatoric";  // angles are Lode angles theta
     ProbeResult r;
     bool failed = false;
 #pragma omp critical(envelope_error)
@@ -175,19 +183,34 @@ ResultsTable Envelope::table() const {
     for (const auto& p : probes) v.push_back(fn(p));
     t.add(name, v);
   };
-  col("alpha_sigma_deg", [](const ParallelProbe& p) { return p.ref.alpha_deg; });
-  col("dsigma_x", [](const ParallelProbe& p) { return p.ref.dsigma[0]; });
-  col("dsigma_z", [](const ParallelProbe& p) { return p.ref.dsigma[2]; });
+  const bool deviatoric = plane == "deviatoric";
+  if (deviatoric) {  // true-triaxial probes: all three increments, and their mean (zero to round-off: fixed p)
+    col("theta_sigma_deg", [](const ParallelProbe& p) { return p.ref.alpha_deg; });
+    col("dsigma_x", [](const ParallelProbe& p) { return p.ref.dsigma[0]; });
+    col("dsigma_y", [](const ParallelProbe& p) { return p.ref.dsigma[1]; });
+    col("dsigma_z", [](const ParallelProbe& p) { return p.ref.dsigma[2]; });
+    col("dsigma_mean", [](const ParallelProbe& p) { return (p.ref.dsigma[0] + p.ref.dsigma[1] + p.ref.dsigma[2]) / 3; });
+  } else {
+    col("alpha_sigma_deg", [](const ParallelProbe& p) { return p.ref.alpha_deg; });
+    col("dsigma_x", [](const ParallelProbe& p) { return p.ref.dsigma[0]; });
+    col("dsigma_z", [](const ParallelProbe& p) { return p.ref.dsigma[2]; });
+  }
   std::vector<ProbeColumns> rows[3];
-  std::vector<std::array<double, 3>> de[3];
+  std::vector<std::array<double, 3>> de[3], pu, pc;
   for (const ParallelProbe& p : probes) {
     const ProbeResult* r[3] = {&p.ref, &p.ep, &p.el};
     for (int m = 0; m < 3; ++m) rows[m].push_back(ProbeColumns::of(*r[m])), de[m].push_back(r[m]->dstrain);
+    pu.push_back(p.de_pu()), pc.push_back(p.de_pc());
   }
   const char* tag[3] = {"ref", "ep", "e"};
   for (int m = 0; m < 3; ++m) add_model_columns(t, tag[m], rows[m]);
   add_difference_columns(t, "pu", de[1], de[2]);  // eq 16: de_ep - de_e
   add_difference_columns(t, "pc", de[0], de[1]);  // eq 16: de - de_ep
+  if (deviatoric) {
+    for (int m = 0; m < 3; ++m) add_deviatoric_columns(t, tag[m], de[m]);
+    add_deviatoric_columns(t, "pu", pu);
+    add_deviatoric_columns(t, "pc", pc);
+  }
   // Probe quality (paper Fig. 13, §4.5): the reference strain relative to the elastic one, and the share of the
   // grains broken (an avalanche: more than 1 %).
   auto norm = [](const std::array<double, 3>& e) { return std::sqrt(e[0] * e[0] + e[1] * e[1] + e[2] * e[2]); };
@@ -201,25 +224,42 @@ ResultsTable Envelope::table() const {
     return p.ref.has_energy && p.ep.has_energy;
   });
   if (energy) col("dissipated_pc", [](const ParallelProbe& p) { return p.ref.energy.dissipated() - p.ep.energy.dissipated(); });
-  t.attrs["angle_convention"] = probes.empty() ? "" : probes[0].ref.convention +
-                                " (rendulic: alpha = atan(dz/dr), dr = sqrt(2) dx, paper eqs 9-10; xz: atan(dz/dx))";
+  if (deviatoric) {
+    t.attrs["plane"] = "deviatoric";
+    t.attrs["angle_convention"] = kDeviatoricConvention;
+  } else {
+    t.attrs["angle_convention"] = probes.empty() ? "" : probes[0].ref.convention +
+                                  " (rendulic: alpha = atan(dz/dr), dr = sqrt(2) dx, paper eqs 9-10; xz: atan(dz/dx))";
+  }
   t.attrs["strain_sign"] = "compression positive";
   return t;
 }
 
-ResultsTable summary_rows(const std::vector<double>& a, const std::vector<SummaryComponent>& comps) {
+ResultsTable summary_rows(const std::vector<double>& a, const std::vector<SummaryComponent>& comps, const std::string& plane) {
+  const bool deviatoric = plane == "deviatoric";
   ResultsTable t;
-  std::vector<double> A, sA, a0, sa0, B, sB, flow, sflow, used, kind;
+  std::vector<double> A, sA, a0, sa0, B, sB, flow, sflow, used, kind, vol_ratio;
   for (const SummaryComponent& c : comps) {
-    std::vector<double> mag, r, z;
+    // (r, z) of the Rendulic plane, or (d1, d2) of the deviatoric plane with the volumetric parts
+    std::vector<double> mag, r, z, vol;
     for (const auto& v : c.de) {
-      const Rendulic e = Rendulic::of(v);
-      r.push_back(e.r);
-      z.push_back(e.z);
-      mag.push_back(e.norm());
+      if (deviatoric) {
+        const Deviatoric e = Deviatoric::of(v);
+        r.push_back(e.d1), z.push_back(e.d2), mag.push_back(e.norm()), vol.push_back(e.vol);
+      } else {
+        const Rendulic e = Rendulic::of(v);
+        r.push_back(e.r), z.push_back(e.z), mag.push_back(e.norm());
+      }
     }
     const CosineFit f = fit_truncated_cosine(a, mag);
     const FlowDirection fd = flow_direction(r, z);
+    if (deviatoric) {  // over the probes flow_direction used (its default threshold, 10 % of the largest)
+      const double mx = mag.empty() ? 0.0 : *std::max_element(mag.begin(), mag.end());
+      double sv = 0, sm = 0;
+      for (size_t k = 0; k < mag.size(); ++k)
+        if (mx > 0 && mag[k] >= 0.1 * mx) sv += vol[k], sm += mag[k];
+      vol_ratio.push_back(sm > 0 ? sv / sm : NAN);
+    }
     kind.push_back(c.code);
     A.push_back(f.A), sA.push_back(f.sA), a0.push_back(f.a0_deg), sa0.push_back(f.sa0_deg), B.push_back(f.B), sB.push_back(f.sB);
     flow.push_back(fd.mean_deg), sflow.push_back(fd.scatter_deg), used.push_back(fd.used);
@@ -229,6 +269,11 @@ ResultsTable summary_rows(const std::vector<double>& a, const std::vector<Summar
   t.add("fit_A", A), t.add("fit_A_err", sA), t.add("fit_alpha0_deg", a0), t.add("fit_alpha0_err_deg", sa0);
   t.add("fit_B", B), t.add("fit_B_err", sB);
   t.add("flow_direction_deg", flow), t.add("flow_scatter_deg", sflow), t.add("flow_probes_used", used);
+  if (deviatoric) {
+    t.add("flow_vol_ratio", vol_ratio);
+    t.attrs["plane"] = "deviatoric";
+    t.attrs["angle_convention"] = kDeviatoricConvention;
+  }
   return t;
 }
 
@@ -240,7 +285,7 @@ ResultsTable Envelope::summary() const {
     const std::array<double, 3> v[4] = {p.de(), p.de_e(), p.de_pu(), p.de_pc()};
     for (int k = 0; k < 4; ++k) c[k].de.push_back(v[k]);
   }
-  return summary_rows(a, c);
+  return summary_rows(a, c, plane);
 }
 
 }  // namespace cp

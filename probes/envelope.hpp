@@ -1,7 +1,8 @@
 // Response envelopes (paper §3.1, Figs 6–7): N stress-probe directions, each run as a parallel probe on the
 // reference, non-crushable and elastic models; magnitudes and directions of every strain component
 // (eqs 10, 18); truncated-cosine fits of magnitude vs direction (Calvetti et al. 2003) and the plastic flow
-// direction of each mechanism with its scatter.
+// direction of each mechanism with its scatter. In the Rendulic plane (the paper's), or in the deviatoric plane
+// at fixed p (issue 17: directions are Lode angles theta, strains projected on the plane, probes/deviatoric.hpp).
 #pragma once
 #include <array>
 #include <string>
@@ -13,6 +14,9 @@
 namespace cp {
 
 struct EnvelopeSpec {
+  // "rendulic": directions are alpha in the Rendulic plane (probe.convention); "deviatoric": Lode angles theta of
+  // true-triaxial probes at fixed p (each probe's convention becomes "deviatoric").
+  std::string plane = "rendulic";
   int directions = 16;
   double first_deg = 0;
   // Further directions probed besides the regular ones, e.g. DC (purely deviatoric compression, 125.26 deg in
@@ -53,10 +57,14 @@ struct SummaryComponent {
 };
 // Columns component, fit_A, fit_A_err, fit_alpha0_deg, fit_alpha0_err_deg, fit_B, fit_B_err,
 // flow_direction_deg, flow_scatter_deg, flow_probes_used; one row per component, in the given order.
-ResultsTable summary_rows(const std::vector<double>& alpha_deg, const std::vector<SummaryComponent>& components);
+// plane = "deviatoric": magnitudes, fits and flow directions of the projections on the deviatoric plane over the
+// Lode angles, and flow_vol_ratio (the volumetric part per unit deviatoric magnitude of the flow's probes).
+ResultsTable summary_rows(const std::vector<double>& alpha_deg, const std::vector<SummaryComponent>& components,
+                          const std::string& plane = "rendulic");
 
 struct Envelope {
   std::vector<ParallelProbe> probes;
+  std::string plane = "rendulic";      // EnvelopeSpec::plane: the table's direction columns and projections
   size_t grains = 0;                   // grains of the probed state (avalanche threshold: 1 % of them)
   ResultsTable table() const;          // one row per direction
   ResultsTable summary() const;        // fits and flow directions

@@ -1,5 +1,7 @@
 #include "probes/probe.hpp"
 
+#include "probes/deviatoric.hpp"
+
 #include <fmt/format.h>
 
 #include <chrono>
@@ -26,6 +28,13 @@ std::array<double, 3> probe_increment(const ProbeSpec& p, const State& s) {
   if (p.convention == "rendulic") {
     // eq 8-9: |ds| = sqrt(dsr^2 + dsz^2), dsr = sqrt(2) dsx = sqrt(2) dsy
     return Rendulic{mag * std::cos(a), mag * std::sin(a)}.xyz();
+  } else if (p.convention == "deviatoric") {
+    const std::array<double, 3> u = Deviatoric::unit(p.alpha_deg);  // sums to zero: p stays
+    return {mag * u[0], mag * u[1], mag * u[2]};
+  } else if (p.convention == "vector") {
+    const double n = std::sqrt(p.direction[0] * p.direction[0] + p.direction[1] * p.direction[1] + p.direction[2] * p.direction[2]);
+    if (!(n > 0) || !std::isfinite(n)) throw InputError("probe.direction must be a finite nonzero vector");
+    return {mag * p.direction[0] / n, mag * p.direction[1] / n, mag * p.direction[2] / n};
   } else if (p.convention == "xz") {
     // alpha = atan(dsz/dsx) with the same norm |ds| = sqrt(2 dsx^2 + dsz^2)
     const double c = std::cos(a), sn = std::sin(a);
@@ -33,7 +42,7 @@ std::array<double, 3> probe_increment(const ProbeSpec& p, const State& s) {
     dsx = k * c;
     dsz = k * sn;
   } else {
-    throw InputError("probe.convention must be rendulic or xz");
+    throw InputError("probe.convention must be rendulic, xz, deviatoric or vector");
   }
   return {dsx, dsx, dsz};
 }

@@ -1,4 +1,5 @@
-// Stress probes in the Rendulic plane from one state (Ciantia et al. 2016 §3.1, eqs 8–10), and the
+// Stress probes in the Rendulic plane from one state (Ciantia et al. 2016 §3.1, eqs 8–10), or true-triaxial ones
+// (the deviatoric plane at fixed p, or any direction of principal stress space: issue 17), and the
 // three-probe parallel decomposition (eqs 12–16): the same probe on the reference, non-crushable and elastic
 // versions of the identical state. A probe is the solver given data: a ModelMode and a two-stage program
 // (stress ramp under servo control, then a hold until equilibrium).
@@ -15,10 +16,14 @@
 namespace cp {
 
 struct ProbeSpec {
-  double alpha_deg = 0;            // direction in the Rendulic plane
+  double alpha_deg = 0;            // direction in the Rendulic plane, or the Lode angle theta ("deviatoric")
   // "rendulic": alpha = atan(dsz / dsr), dsr = sqrt(2) dsx (paper eq 9);
-  // "xz": alpha = atan(dsz / dsx) (the captions of Figs 18–21).
+  // "xz": alpha = atan(dsz / dsx) (the captions of Figs 18–21);
+  // "deviatoric": ds = |ds| (cos theta e1 + sin theta e2), theta = alpha_deg, at fixed p (probes/deviatoric.hpp:
+  //   theta = 0 is axial compression, the Rendulic alpha = 125.26 deg);
+  // "vector": ds = |ds| direction / |direction|, any direction (x, y, z) of principal stress space.
   std::string convention = "rendulic";
+  std::array<double, 3> direction{};  // "vector" only
   double magnitude = 0.01;         // |ds| (paper eq 8)
   std::string magnitude_of = "sigma1";  // "absolute" [Pa] | "p" (fraction of p, §3.1) | "sigma1" (fraction of s1, Table 4)
   uint64_t ramp_steps = 4000;

@@ -56,6 +56,8 @@ gtest_discover_tests(test_golden PROPERTIES LABELS integration DISCOVERY_TIMEOUT
 crushprobe_test(test_checkpoint integration)
 crushprobe_test(test_guards unit)
 crushprobe_test(test_probes integration)
+# True-triaxial probes and deviatoric-plane envelopes (issue 17): analytic checks and a 300-grain envelope.
+crushprobe_test(test_envelope_deviatoric integration)
 crushprobe_test(test_io unit)
 crushprobe_test(test_frames integration)
 crushprobe_test(test_columns unit)
@@ -83,6 +85,8 @@ target_link_libraries(crushprobe_walled_prepare PRIVATE crushprobe_core)
 crushprobe_test(test_calibration unit)
 add_test(NAME cli_outputs COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_outputs.sh $<TARGET_FILE:crushprobe>)
 set_tests_properties(cli_outputs PROPERTIES LABELS integration TIMEOUT 600)
+add_test(NAME cli_deviatoric COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_deviatoric.sh $<TARGET_FILE:crushprobe>)
+set_tests_properties(cli_deviatoric PROPERTIES LABELS integration TIMEOUT 600)
 add_test(NAME cli_resume COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_resume.sh $<TARGET_FILE:crushprobe>)
 set_tests_properties(cli_resume PROPERTIES LABELS integration TIMEOUT 900)
 # A job's LAMMPS dump rerun by Debian's lmp (skips without it): label lammps, as the other LAMMPS comparisons.

@@ -355,6 +355,11 @@ const Case kCases[] = {
     // [envelope], [probe]
     {"NaN extra direction", "j.toml", "[job]\nkind = \"envelope\"\n[envelope]\nextra_deg = [125.26, nan]\n", "run @FILE@", "key 'envelope.extra_deg': must be finite (got nan)"},
     {"zero directions", "j.toml", "[job]\nkind = \"envelope\"\n[envelope]\ndirections = 0\n", "run @FILE@", "key 'envelope.directions': must be >= 1 (got 0)"},
+    {"unknown envelope plane", "j.toml", "[job]\nkind = \"envelope\"\n[envelope]\nplane = \"deviatorc\"\n", "run @FILE@",
+     "j.toml: line 4: key 'envelope.plane': must be one of rendulic or deviatoric (got 'deviatorc'); did you mean 'deviatoric'?"},
+    {"envelope plane not a string", "j.toml", "[job]\nkind = \"envelope\"\n[envelope]\nplane = 1\n", "run @FILE@", "key 'envelope.plane': expected"},
+    {"Rendulic convention in the deviatoric plane", "j.toml", "[job]\nkind = \"envelope\"\n[envelope]\nplane = \"deviatoric\"\n[probe]\nconvention = \"xz\"\n",
+     "run @FILE@", "j.toml: line 6: key 'probe.convention': applies to the Rendulic plane only: envelope.plane = \"deviatoric\" (line 4)"},
     {"zero probe", "j.toml", "[job]\nkind = \"envelope\"\n[probe]\nmagnitude = 0\n", "run @FILE@", "key 'probe.magnitude': must be > 0 (got 0.0)"},
     {"probe of the whole stress", "j.toml", "[job]\nkind = \"envelope\"\n[probe]\nmagnitude = 1.5\n", "run @FILE@",
      "j.toml: line 4: key 'probe.magnitude': must be < 1 with probe.magnitude_of = \"sigma1\" (its default)"},

@@ -34,6 +34,12 @@ TEST(Columns, EnvelopeTablesUseOnlyDictionaryColumns) {
   env.grains = 100;
   for (const ResultsTable& t : {env.table(), env.summary()})
     for (const auto& n : t.names) EXPECT_TRUE(find_column(n).has_value()) << n;
+  env.plane = "deviatoric";  // issue 17: the deviatoric-plane columns are in the dictionary with their units
+  for (const ResultsTable& t : {env.table(), env.summary()})
+    for (const auto& n : t.names) EXPECT_TRUE(find_column(n).has_value()) << n;
+  EXPECT_EQ(find_column("theta_de_pc_deg")->unit, "deg");
+  EXPECT_EQ(find_column("de_d2_ref")->unit, "-");
+  EXPECT_EQ(find_column("dsigma_mean")->unit, "Pa");
   EXPECT_FALSE(find_column("no_such_column").has_value());
   EXPECT_FALSE(find_column("de_q_ref").has_value());
   // Specific names before the model patterns: events_fraction_ref is a fraction, not a count.

@@ -25,6 +25,15 @@ export MPLBACKEND=Agg MPLCONFIGDIR="$T/mpl"
 "$PY" "$FIG/plot_campaign.py" "$T/tables" "$T/campaign.png" --cols 2 --same-scale; png "$T/campaign.png"
 
 "$PY" "$FIG/plot_energy.py" "$T/env/envelope.csv" "$T/energy.png"; png "$T/energy.png"
+# Deviatoric-plane envelope: the flows the script prints are the summary's, and the same when it computes them itself
+# (no summary beside the table); a Rendulic-plane table is refused.
+"$PY" "$FIG/plot_deviatoric.py" "$T/dev/envelope.csv" "$T/deviatoric.png" > "$T/dev.txt"; png "$T/deviatoric.png"
+grep -q '^pc: flow theta 5.0 deg, volumetric/deviatoric 0.600$' "$T/dev.txt" && grep -q '^pu: flow theta 20.0 deg, volumetric/deviatoric 0.200$' "$T/dev.txt" \
+  || fail "plot_deviatoric.py flows: $(cat "$T/dev.txt")"
+mkdir "$T/dev_alone" && cp "$T/dev/envelope.csv" "$T/dev/envelope.json" "$T/dev_alone/"
+"$PY" "$FIG/plot_deviatoric.py" "$T/dev_alone/envelope.csv" "$T/deviatoric2.png" > "$T/dev2.txt"; png "$T/deviatoric2.png"
+cmp -s "$T/dev.txt" "$T/dev2.txt" || fail "plot_deviatoric.py without a summary: $(cat "$T/dev2.txt")"
+! "$PY" "$FIG/plot_deviatoric.py" "$T/env/envelope.csv" "$T/no.png" 2> /dev/null || fail "plot_deviatoric.py drew a Rendulic table"
 "$PY" "$FIG/plot_crushing_events.py" "$T/env/probe_crushing_events.csv" "$T/events.png"; png "$T/events.png"
 "$PY" "$FIG/plot_probe_history.py" "$T/env/probe_histories.csv" "$T/env/probe_histories.csv" "$T/history.png" \
   --label mid --label large; png "$T/history.png"

@@ -19,6 +19,16 @@ const std::vector<ColumnInfo>& column_dictionary() {
       {"de_[rz]_<m>", "-", false, "Rendulic strain increment of model <m>; pu = plastic-uncrushable (ep - e), pc = plastic-"
                                   "crushing (ref - ep, eq. 16), pc_lu = crushing residual of the load-unload probes (eq. 13)"},
       {"alpha_de_<m>_deg", "deg", false, "direction of the strain increment of model <m> in the Rendulic plane"},
+      // deviatoric-plane envelopes (envelope.plane = "deviatoric"; probes/deviatoric.hpp): e1 = (-1,-1,2)/sqrt(6),
+      // e2 = (1,-1,0)/sqrt(2); Lode angles theta = atan2(v.e2, v.e1), 0 = axial (z) compression, 120 x, 240 y
+      {"theta_sigma_deg", "deg", false, "Lode angle theta of the stress probe in the deviatoric plane (fixed p): 0 axial (z) "
+                                        "compression (= Rendulic alpha 125.26), 120 x compression, 240 y compression, 180 axial extension"},
+      {"dsigma_mean", "Pa", false, "mean of the probe's stress increments (dsx + dsy + dsz) / 3: zero to round-off for a deviatoric probe"},
+      {"de_d[12]_<m>", "-", false, "strain increment of model <m> projected on e1 = (-1,-1,2)/sqrt(6) or e2 = (1,-1,0)/sqrt(2) of the "
+                                   "deviatoric plane"},
+      {"de_dev_<m>", "-", false, "magnitude of the projection of model <m>'s strain increment on the deviatoric plane, hypot(d1, d2)"},
+      {"theta_de_<m>_deg", "deg", false, "direction of that projection in the deviatoric plane (the convention of theta_sigma_deg)"},
+      {"de_vol_<m>", "-", false, "volumetric part dex + dey + dez of model <m>'s strain increment (compression positive)"},
       {"events_<m>", "1", true, "crushing events during the probe of model <m>"},
       {"mass_lost_<m>", "-", false, "solid mass lost in splits during the probe, as a fraction of the solid mass"},
       {"equilibrated_<m>", "1", true, "1 if the probe ended in equilibrium (stress error and unbalanced force within tolerance)"},
@@ -53,6 +63,8 @@ const std::vector<ColumnInfo>& column_dictionary() {
       {"flow_direction_deg", "deg", false, "mean direction of the component's strain increments over the probes (flow)"},
       {"flow_scatter_deg", "deg", false, "standard deviation of those directions"},
       {"flow_probes_used", "1", true, "probes with a nonzero strain of that component"},
+      {"flow_vol_ratio", "-", false, "deviatoric-plane summaries: volumetric part over deviatoric magnitude of the component's strain, "
+                                     "summed over the probes of its flow direction (> 0: contractant)"},
       // paths (oedometer_path.csv, radial paths) and triaxial.csv
       {"s[xyz]", "Pa", false, "wall stress on that axis (compression positive)"},
       {"e[xyz]", "-", false, "strain on that axis from the reference lengths (compression positive)"},
