@@ -754,7 +754,29 @@ int run_table2(const std::vector<std::string>& checkpoints, const std::string& g
   return 0;
 }
 
-int run_proximity(const std::string& checkpoint, const std::string& stem_in) {
+int run_proximity(const std::string& checkpoint, const std::string& stem_in, const std::vector<std::string>& split_test,
+                  size_t grains, uint64_t hold_steps) {
+  std::vector<SplitVariant> variants;
+  for (const std::string& s : split_test) {  // refused before any work, naming the option
+    SplitVariant v{s.substr(0, s.find(':'))};
+    try {
+      split_pattern(v.split);
+      if (s.find(':') != std::string::npos) {
+        size_t used = 0;
+        const std::string num = s.substr(s.find(':') + 1);
+        try {
+          v.inset = std::stod(num, &used);
+        } catch (const std::exception&) {
+          used = 0;
+        }
+        if (num.empty() || used != num.size() || !(v.inset >= 0 && v.inset < 0.5))
+          throw InputError("fragment_inset after ':' must be a number in [0, 0.5) (got '" + num + "')");
+      }
+    } catch (const InputError& e) {
+      throw InputError(std::string("--split-test: ") + e.what());
+    }
+    variants.push_back(v);
+  }
   Simulation sim;
   read_checkpoint(sim, checkpoint);
   sim.init();
@@ -771,6 +793,15 @@ int run_proximity(const std::string& checkpoint, const std::string& stem_in) {
   fmt::print("{}: {}\n", checkpoint, format_proximity(counts, sim.p.size()));
   plot_figure("plot_proximity.py", {stem + ".csv", stem + ".png", "--label", std::filesystem::path(checkpoint).stem().string()});
   fmt::print("wrote {}.csv, {}.h5, {}.png\n", stem, stem, stem);
+  if (!split_test.empty()) {
+    const std::vector<BranchingMeans> m = write_split_branching(sim, c.crushing.params, variants, grains, hold_steps, stem + "_split_test");
+    for (size_t k = 0; k < m.size(); ++k) {
+      fmt::print("split {}: one of the {} grains closest to failing, broken alone, makes {:.3f} other grains fail at once", split_test[k], grains, m[k].at_once);
+      if (hold_steps) fmt::print(", {:.3f} within a {}-step hold, {:.3f} at its end", m[k].within_hold, hold_steps, m[k].at_hold_end);
+      fmt::print(" (means)\n");
+    }
+    fmt::print("wrote {}_split_test.csv, {}_split_test.h5\n", stem, stem);
+  }
   return 0;
 }
 

@@ -45,8 +45,11 @@ int run_campaign_command(const std::string& file, int threads, long max_tasks, b
 // gsd_dir (not empty): each checkpoint's grading as gsd_dir/gsd_<checkpoint stem> (probes/paths.hpp write_gsd), e.g. for
 // states written before the paths wrote their gradings.
 int run_table2(const std::vector<std::string>& checkpoints, const std::string& gsd_dir = "");
-// Proximity spectrum of a checkpoint: <stem>.csv/.h5/.png (default stem: proximity_<name> beside it).
-int run_proximity(const std::string& checkpoint, const std::string& stem);
+// Proximity spectrum of a checkpoint: <stem>.csv/.h5/.png (default stem: proximity_<name> beside it); with
+// split patterns, also their static branching (<stem>_split_test.csv, probes/paths.hpp write_split_branching).
+// split_test entries: "<pattern>" or "<pattern>:<fragment_inset>", e.g. 57:0.01.
+int run_proximity(const std::string& checkpoint, const std::string& stem, const std::vector<std::string>& split_test = {},
+                  size_t grains = 100, uint64_t hold_steps = 0);
 bool plot_figure(const std::string& script, const std::vector<std::string>& args);
 // profile: after each timed run, the same steps again with the phase timers (StepProfile) printed.
 // oedometer: from the checkpoint, the oedometric path with crushing instead of an isotropic hold.

@@ -90,6 +90,12 @@ int main(int argc, char** argv) {
   auto* prox = app.add_subcommand("proximity", "per grain, the force increase that would break it; table + figure (issue 10)");
   prox->add_option("checkpoint", proxfile, "checkpoint of a state reached with crushing (e.g. out/default/point_A.h5)")->required();
   prox->add_option("-o,--output", proxstem, "output stem (default: proximity_<checkpoint name> beside the checkpoint)");
+  std::string proxsplit;
+  size_t proxgrains = 100;
+  prox->add_option("--split-test", proxsplit, "also break each of the --grains grains closest to failing alone with these patterns, each optionally with a fragment_inset (e.g. 14,57,57:0.01,delete) and count the grains that fail at once: <stem>_split_test.csv");
+  prox->add_option("--grains", proxgrains, "grains for --split-test (default 100)");
+  uint64_t proxsteps = 0;
+  prox->add_option("--hold-steps", proxsteps, "--split-test: also hold this many steps after each split and count every grain that fails in them (default 0: the static count only)");
 
   std::string cfile;
   auto* calib = app.add_subcommand("calibrate", "calibrate model parameters to Table-2 targets (response surfaces, GSL Nelder-Mead)");
@@ -155,7 +161,13 @@ int main(int argc, char** argv) {
       return cp::run_calibrate(c);
     }
     if (table2->parsed()) return cp::run_table2(t2files, t2gsd);
-    if (prox->parsed()) return cp::run_proximity(proxfile, proxstem);
+    if (prox->parsed()) {
+      std::vector<std::string> pats;
+      std::stringstream ss(proxsplit);
+      for (std::string tok; std::getline(ss, tok, ',');) pats.push_back(tok);
+      require(proxsplit.empty() || proxgrains >= 1, "--grains", fmt::format("must be >= 1 (got {})", proxgrains));
+      return cp::run_proximity(proxfile, proxstem, pats, proxgrains, proxsteps);
+    }
     if (bench->parsed()) {
       require(steps >= 1, "--steps", fmt::format("must be >= 1 (got {})", steps));
       require(std::isfinite(pressure) && pressure > 0, "--pressure", fmt::format("must be > 0 [Pa] (got {})", pressure));

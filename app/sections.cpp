@@ -136,6 +136,8 @@ Section<CrushingSpec> crushing() {
       {"min_diameter", "m", ge(0), "comminution limit: finer grains never break", prm(&CrushParams::min_diameter)},
       {"split", "", any(), "split pattern (solver/crushing/splits.cpp)", prm(&CrushParams::split), splits},
       {"orientation", "", any(), "orientation of the split pattern", prm(&CrushParams::orientation), {"global", "random"}},
+      {"fragment_inset", "-", between(0, 0.5, false, true), "fragments scaled by 1 - inset about the mother's centre: a gap inset R from its "
+       "surface, so no inherited contact overlaps (0: inscribed tangent spheres, paper §2.3)", prm(&CrushParams::fragment_inset)},
       {"check_interval", "steps", ge(1), "steps between criterion checks", prm(&CrushParams::check_interval)},
       {"walls_crush", "", any(), "grain-wall contacts can break grains", prm(&CrushParams::walls_crush)},
       {"fragment_mass_scaling", "", any(), "fragments keep the time step of the smallest original grain",

@@ -1,5 +1,7 @@
 #include "probes/paths.hpp"
 
+#include "solver/crushing/split_test.hpp"
+
 #include <fmt/core.h>
 #include <cstdlib>
 #include <fstream>
@@ -66,6 +68,45 @@ std::vector<uint64_t> write_proximity(const Simulation& sim, const CrushModel& c
   t.attrs["units"] = "radius, x, y, z [m]";
   t.write(stem);
   return proximity_counts(g, kProximityLevels);
+}
+
+std::vector<BranchingMeans> write_split_branching(const Simulation& sim, const CrushParams& prm,
+                                          const std::vector<SplitVariant>& patterns, size_t n, uint64_t steps,
+                                          const std::string& stem) {
+  ResultsTable t;
+  std::vector<double> col[11];
+  std::vector<BranchingMeans> means;
+  for (size_t pi = 0; pi < patterns.size(); ++pi) {
+    CrushParams q = prm;
+    q.split = patterns[pi].split;
+    q.fragment_inset = patterns[pi].inset;
+    const std::vector<SplitBranching> b = split_branching(sim, CrushModel(q), n, steps);
+    BranchingMeans sum;
+    for (const SplitBranching& e : b) {
+      const double v[10] = {(double)pi, (double)e.id, e.radius, e.ratio_before, (double)e.fragments_failing,
+                            (double)e.others_failing, e.max_ratio_others, (double)split_pattern(q.split).frags.size(),
+                            (double)e.fragments_failing_window, (double)e.others_failing_window};
+      for (int k = 0; k < 10; ++k) col[k].push_back(v[k]);
+      col[10].push_back(e.others_failing_end);
+      sum.at_once += e.others_failing, sum.within_hold += e.others_failing_window, sum.at_hold_end += e.others_failing_end;
+    }
+    const double nb = b.empty() ? 1.0 : double(b.size());
+    means.push_back({sum.at_once / nb, sum.within_hold / nb, sum.at_hold_end / nb});
+  }
+  const char* names[11] = {"pattern", "id", "radius", "ratio_before", "fragments_failing", "others_failing",
+                           "max_ratio_others", "fragments", "fragments_failing_window", "others_failing_window",
+                           "others_failing_end"};
+  for (int k = 0; k < 11; ++k) t.add(names[k], col[k]);
+  std::string list;
+  for (size_t pi = 0; pi < patterns.size(); ++pi) list += fmt::format("{}{} = {} (fragment_inset {})", pi ? ", " : "", pi, patterns[pi].split, patterns[pi].inset);
+  t.attrs["pattern"] = "index of the split pattern: " + list;
+  t.attrs["others_failing"] = "grains other than the fragments at F >= F_lim right after this one split, that were below it before [-]";
+  t.attrs["others_failing_window"] = fmt::format("the same, counted once over every step of a {}-step hold after the split (no crushing) [-]", steps);
+  t.attrs["others_failing_end"] = "the same, at the hold's last step only [-]";
+  t.attrs["method"] = "one grain broken alone, forces evaluated once with nothing moved (solver/crushing/split_test.hpp)";
+  t.attrs["units"] = "radius [m]; ratios F/F_lim [-]";
+  t.write(stem);
+  return means;
 }
 
 void write_gsd(const Simulation& sim, double lost_mass, const GradingParams& gp, const std::string& stem) {

@@ -35,6 +35,15 @@ double porosity_mass_conserving(const Simulation& sim, double porosity, double m
 // kProximityLevels (grains a proportional force increase of 0.1, 0.5, 1, 2, 5, 10 % would break).
 inline const std::vector<double> kProximityLevels = {1e-3, 5e-3, 1e-2, 2e-2, 5e-2, 1e-1};
 std::vector<uint64_t> write_proximity(const Simulation& sim, const CrushModel& crush, const std::string& stem);
+// Static branching of each split pattern (solver/crushing/split_test.hpp) for the n grains closest to failing:
+// <stem>.csv/.h5, one row per (pattern, grain). Returns, per pattern, the means over the grains of the other
+// grains a split makes fail: at once, within the hold, at the hold's end.
+// Each variant: a split pattern and a fragment_inset (crushing.hpp).
+struct BranchingMeans { double at_once = 0, within_hold = 0, at_hold_end = 0; };
+struct SplitVariant { std::string split; double inset = 0; };
+std::vector<BranchingMeans> write_split_branching(const Simulation& sim, const CrushParams& prm,
+                                          const std::vector<SplitVariant>& patterns, size_t n, uint64_t steps,
+                                          const std::string& stem);
 std::string format_proximity(const std::vector<uint64_t>& counts, size_t grains);
 
 // The grain size distribution of a state (paper §2.4, Figs 2, 5d, 15a) as <stem>.csv/.h5 at 200 log-spaced

@@ -10,6 +10,7 @@
 #include "solver/crushing/criterion.hpp"
 #include "solver/crushing/crushing.hpp"
 #include "solver/crushing/grading.hpp"
+#include "solver/crushing/split_test.hpp"
 #include "test_util.hpp"
 
 using namespace cp;
@@ -262,4 +263,97 @@ TEST(CrushRun, SpatialSortChangesNothing) {
   EXPECT_EQ(differ, 0u);
   EXPECT_EQ(a.sim.wall_pos, b.sim.wall_pos);
   EXPECT_EQ(a.sim.wall_force, b.sim.wall_force);
+}
+
+// The 57-ball avalanches (issue 11): a fragment tangent to the mother at a contact inherits that contact's
+// overlap delta with a smaller r'. The neighbour's criterion ratio F/F_lim goes as delta^1.5 r'^-1.5 (Hertz
+// F = 4/3 E* sqrt(r') delta^1.5, eq 3; F_lim ~ r'^2, eqs 1 + 5), so with the 14-ball split's axis sphere
+// (r1 = sqrt2 - 1, tangent at the contact point for the global orientation) it grows by
+// (r'_before / r'_after)^1.5 = ((1 + r1) / (2 r1))^1.5 = 2.2304, to round-off. Deleting the grain only removes
+// forces: no other grain's ratio can grow.
+TEST(SplitBranching, InheritedOverlapRaisesTheNeighboursRatioAsTheClosedForm) {
+  const double R = 1e-4, delta = 1e-7;
+  Simulation sim;
+  sim.p.add(0, Vec3::Zero(), R, 0);
+  sim.p.add(1, Vec3(2 * R - delta, 0, 0), R, 0);
+  sim.p.strength[0] = 5e8;
+  sim.p.strength[1] = 1e9;  // the neighbour: stronger, so that it is not the one of largest ratio
+  sim.wall_pos = {-10 * R, 12 * R, -10 * R, 10 * R, -10 * R, 10 * R};
+  sim.init();
+  sim.compute_forces();
+  CrushParams prm;
+  prm.orientation = SplitOrientation::Global;
+  const double r1 = std::sqrt(2.0) - 1, gain = std::pow((1 + r1) / (2 * r1), 1.5);
+  const std::vector<CrushModel::Worst> w0 = CrushModel(prm).worst_contacts(sim, false);
+  ASSERT_GT(w0[0].ratio, w0[1].ratio);
+  for (const char* split : {"14", "57", "delete"}) {
+    prm.split = split;
+    const std::vector<SplitBranching> b = split_branching(sim, CrushModel(prm), 1);
+    ASSERT_EQ(b.size(), 1u);
+    EXPECT_EQ(b[0].id, 0u);
+    EXPECT_EQ(b[0].ratio_before, w0[0].ratio);
+    if (std::string(split) == "delete") {
+      EXPECT_EQ(b[0].max_ratio_others, 0.0);
+    } else {
+      EXPECT_NEAR(b[0].max_ratio_others / w0[1].ratio, gain, 1e-9 * gain) << split;  // round-off
+    }
+  }
+  // An inset larger than the overlap leaves the fragments clear of the neighbour: its only contact is gone.
+  prm.split = "14";
+  prm.fragment_inset = 2 * delta / R;
+  EXPECT_EQ(split_branching(sim, CrushModel(prm), 1).at(0).max_ratio_others, 0.0);
+  EXPECT_EQ(sim.p.size(), 2u);  // the state is not changed
+}
+
+// fragment_inset: fragments scaled by 1 - inset about the mother's centre, mass lost 1 - retained (1 - inset)^3.
+TEST(CrushRun, FragmentInsetKeepsAGapAndAccountsTheMass) {
+  for (const char* split : {"14", "57"}) {
+    Simulation sim = confined();
+    CrushParams prm = oedometric_params();
+    prm.split = split;
+    prm.fragment_inset = 0.1;
+    CrushModel cm(prm);
+    cm.assign_strengths(sim);
+    const size_t k = 42;
+    const Vec3 xm = sim.p.x[k];
+    const double R = sim.p.r[k], m0 = solid_mass(sim), mk = sim.true_mass(k);
+    const uint64_t id0 = sim.next_id;
+    ASSERT_EQ(cm.break_grains(sim, {sim.p.id[k]}), 1u);
+    double far = 0, vol = 0;
+    for (size_t q = 0; q < sim.p.size(); ++q)
+      if (sim.p.id[q] >= id0) far = std::max(far, (sim.p.x[q] - xm).norm() + sim.p.r[q]), vol += std::pow(sim.p.r[q], 3);
+    const double keep = split_pattern(split).retained_volume() * std::pow(0.9, 3);
+    EXPECT_NEAR(far, 0.9 * R, 1e-12 * R) << split;  // the outermost fragments: tangent to the shrunk sphere
+    EXPECT_NEAR(vol / std::pow(R, 3), keep, 1e-12) << split;
+    EXPECT_NEAR(cm.mass_lost(), mk * (1 - keep), 1e-12 * mk) << split;
+    EXPECT_NEAR(solid_mass(sim) + cm.mass_lost(), m0, 1e-13 * m0) << split;
+  }
+  CrushParams bad;
+  bad.fragment_inset = 0.5;
+  EXPECT_THROW(bad.validate(), InputError);
+}
+
+// On a packing: deleting a grain never makes another fail (forces only go away); the 14- and 57-ball splits
+// keep the neighbours' overlaps (counts reported by `crushprobe proximity --split-test`, not asserted here).
+TEST(SplitBranching, DeletionNeverOverloadsAndTheHoldOnlyAddsFailures) {
+  Simulation sim = confined();
+  CrushParams prm = oedometric_params();
+  CrushModel cm(prm);
+  cm.assign_strengths(sim);
+  sim.compute_forces();
+  prm.split = "delete";
+  for (const SplitBranching& b : split_branching(sim, CrushModel(prm), 20)) {
+    EXPECT_EQ(b.others_failing, 0u);
+    EXPECT_EQ(b.fragments_failing, 0u);
+  }
+  prm.split = "14";
+  const std::vector<SplitBranching> st = split_branching(sim, CrushModel(prm), 5);
+  const std::vector<SplitBranching> dy = split_branching(sim, CrushModel(prm), 5, 50);
+  ASSERT_EQ(st.size(), 5u);
+  ASSERT_EQ(dy.size(), 5u);
+  for (size_t k = 0; k < 5; ++k) {
+    EXPECT_EQ(st[k].id, dy[k].id);
+    EXPECT_EQ(st[k].others_failing, dy[k].others_failing);  // the static part is the same
+    EXPECT_GE(dy[k].others_failing_window, dy[k].others_failing);  // the hold's first scan is the static one
+  }
 }

@@ -17,6 +17,7 @@ void CrushParams::validate() const {
   if (!(truncation >= 0)) throw InputError("crushing.truncation must be >= 0");
   if (!(min_diameter >= 0)) throw InputError("crushing.min_diameter must be >= 0");
   if (check_interval == 0) throw InputError("crushing.check_interval must be >= 1");
+  if (!(fragment_inset >= 0 && fragment_inset < 0.5)) throw InputError("crushing.fragment_inset must be in [0, 0.5)");
   if (max_breaks_per_step == 0) throw InputError("crushing.max_breaks_per_step must be >= 1");
   split_pattern(split);
 }
@@ -128,7 +129,8 @@ size_t CrushModel::break_grains(Simulation& sim, const std::vector<uint64_t>& id
 void CrushModel::apply(Simulation& sim, std::vector<Candidate> cand) {
   std::sort(cand.begin(), cand.end(), [](const Candidate& a, const Candidate& b) { return a.id < b.id; });
   const Particles& p = sim.p;
-  const double keep = pattern_->retained_volume();
+  const double shrink = 1.0 - prm_.fragment_inset;  // exactly 1 by default: the same bits as without the option
+  const double keep = pattern_->retained_volume() * shrink * shrink * shrink;
   Particles add;
   std::vector<uint64_t> gone;
   for (const Candidate& c : cand) {
@@ -149,7 +151,8 @@ void CrushModel::apply(Simulation& sim, std::vector<Candidate> cand) {
     const Eigen::Matrix3d R = e.rotation.toRotationMatrix();
     for (const Fragment& f : pattern_->frags) {
       const uint64_t nid = sim.next_id++;
-      const size_t q = add.add(nid, p.x[k] + p.r[k] * (R * f.x), p.r[k] * f.r, p.mat[k]);
+      const double rs = p.r[k] * shrink;
+      const size_t q = add.add(nid, p.x[k] + rs * (R * f.x), rs * f.r, p.mat[k]);
       add.v[q] = p.v[k];
       add.w[q] = p.w[k];
       add.gen[q] = p.gen[k] + 1;

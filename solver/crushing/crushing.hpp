@@ -12,7 +12,8 @@
 //  - wall contacts count by default (walls_crush), with r' = r_ball and E' of eq 7 with the wall's modulus
 //    (a rigid wall gives E' = E/(1 - nu^2));
 //  - fragments keep the mother's velocity, spin and material, get generation + 1, fresh ids (sim.next_id++),
-//    fresh strength draws, and no contact history (histories are keyed by id);
+//    fresh strength draws, and no contact history (histories are keyed by id); they are placed tangent to the
+//    mother's surface (fragment_inset = 0), so they inherit its overlaps with its neighbours;
 //  - grains with diameter < min_diameter (comminution limit) never break.
 // Cascade note: with the "global" orientation, a grain failing at a wall (or at a contact along a split axis)
 // leaves an axis fragment with the mother's overlap; it then carries sqrt(0.414) of the force against ~0.38 of
@@ -41,6 +42,12 @@ struct CrushParams {
   double var = 0.275;          // coefficient of variation of the (parent) normal law of sigma_lim [-]
   double truncation = 2.0;     // the normal is truncated at |z| <= truncation standard deviations (criterion.hpp)
   std::string split = "14";    // "14" | "57" | "delete"
+  // Fragments scaled by (1 - fragment_inset) about the mother's centre [-], in [0, 0.5): they stay tangent to
+  // each other but keep a gap fragment_inset R from the mother's surface, so they do not inherit its contact
+  // overlaps (delta < fragment_inset R). 0 = the paper's inscribed tangent spheres (§2.3). Why it exists: the
+  // 57-ball avalanches of Figs 10-11 (issue 11; split_test.hpp measures the overlaps' effect). Mass loss
+  // becomes 1 - retained (1 - inset)^3.
+  double fragment_inset = 0;
   SplitOrientation orientation = SplitOrientation::Random;  // see the cascade note above
   // Grains finer than this never break [m]: a comminution limit (Ciantia et al. 2015). Without one, a mother
   // failing in a dense packing hands its overlaps to fragments whose limit force is ~0.75 of its own (size

@@ -115,6 +115,16 @@ const std::vector<ColumnInfo>& column_dictionary() {
       {"d", "-", false, "proximity: proportional increase of all contact forces that breaks the grain, 1/max_c(F_c/F_lim,c) - 1 "
                         "(gsd tables: the sieve size in m, stated in their own metadata)"},
       {"ratio", "-", false, "max over the grain's contacts of F_c / F_lim,c (paper eqs 1, 5-7)"},
+      // proximity --split-test (solver/crushing/split_test.hpp): one grain broken alone, forces evaluated with nothing moved
+      {"pattern", "1", true, "split test: index of the split pattern (the table's metadata names them)"},
+      {"ratio_before", "-", false, "split test: the broken grain's max F/F_lim before its split"},
+      {"fragments", "1", true, "split test: fragments of the pattern (0: deletion)"},
+      {"fragments_failing", "1", true, "split test: its fragments at F >= F_lim right after the split"},
+      {"others_failing", "1", true, "split test: other grains newly at F >= F_lim right after the split (they were below before)"},
+      {"max_ratio_others", "-", false, "split test: largest F/F_lim over the other grains right after the split"},
+      {"fragments_failing_window", "1", true, "split test: fragments at F >= F_lim at any step of the hold after the split"},
+      {"others_failing_window", "1", true, "split test: other grains newly at F >= F_lim at any step of the hold (check_interval 1)"},
+      {"others_failing_end", "1", true, "split test: other grains newly at F >= F_lim at the hold's last step"},
       // gsd_*.csv
       {"passing", "-", false, "mass fraction finer than d: retained grains plus the lost mass on its fractal complement"},
       {"passing_retained", "-", false, "mass fraction finer than d among the retained grains alone"},
