@@ -77,5 +77,29 @@ for stem in sorted(tags):
     frames += len(c)
 print(f"probe frames ok: {len(tags)} probes, {frames} contact frames read with meshio")
 PY
+# The split test (issue 11) on the envelope's point: deleting a grain never overloads another (forces only go
+# away); the tables describe themselves and draw; a bad pattern or inset is refused naming the option (exit 2).
+"$EXE" proximity "$T/env/point_A.h5" -o "$T/env/prox" --split-test 14,57:0.01,delete --grains 4 --hold-steps 20 > "$T/prox.out" 2>&1 \
+  || fail "proximity --split-test failed: $(tail -3 "$T/prox.out")"
+grep -q '^split 57:0.01: .* within a 20-step hold' "$T/prox.out" || fail "no split-test summary line"
+/usr/bin/python3 - "$T/env/prox_split_test.csv" <<'PY' || fail "split-test table"
+import sys
+import pandas as pd
+d = pd.read_csv(sys.argv[1], comment="#")
+assert sorted(d["pattern"].unique()) == [0, 1, 2] and len(d) == 12, d
+dl = d[d["pattern"] == 2]
+assert (dl["others_failing"] == 0).all() and (dl["fragments"] == 0).all(), dl
+assert (d["others_failing_window"] >= d["others_failing"]).all()
+print("split test ok:", d.groupby("pattern")["others_failing"].mean().to_dict())
+PY
+/usr/bin/python3 "$SRC/paper_figures/plot_split_test.py" "$T/env/prox_split_test.csv" "$T/split.png" --hold "$T/env/prox_split_test.csv" > /dev/null \
+  || fail "plot_split_test.py"
+[ -s "$T/split.png" ] || fail "no split-test figure"
+for bad in "58" "57:0.5" "57:x"; do
+  set +e; "$EXE" proximity "$T/env/point_A.h5" -o "$T/env/bad" --split-test "$bad" > "$T/bad.out" 2>&1; rc=$?; set -e
+  [ $rc -eq 2 ] || fail "--split-test $bad: exit $rc, expected 2"
+  grep -q -- "--split-test" "$T/bad.out" || fail "--split-test $bad: the error does not name the option: $(cat "$T/bad.out")"
+  [ ! -e "$T/env/bad.csv" ] || fail "--split-test $bad wrote before refusing"
+done
 /usr/bin/python3 "$SRC/tests/check_outputs.py" "$SRC/docs/outputs.md" "$T/out" "$T/env" || fail "outputs do not describe themselves"
 echo "ok: log, frames, probe frames and self-describing outputs"

@@ -175,15 +175,6 @@ struct HertzMindlin {
     }
     return sl;
   }
-  template <bool kUpdate, bool kEnergy = false>
-  static void wall(const WallIn& in, const double* prm, double dt, WallOut& out, double* en = nullptr) {
-    double h[3], f[3], tq[3];
-    out.sliding = wall_lanes<kUpdate, kEnergy>(in.n.data(), in.U, in.R, in.dv.data(), in.w.data(), in.h0.data(),
-                                               prm[0], prm[1], prm[2], dt, h, f, tq, out.fn, out.kn_tangent, en);
-    out.h = Vec3(h[0], h[1], h[2]);
-    out.force = Vec3(f[0], f[1], f[2]);
-    out.torque = Vec3(tq[0], tq[1], tq[2]);
-  }
 
   template <bool kEnergy = false>
   static Result evaluate(const Geometry& g, const Vec3& shear_old, const Params& p, double dt, double* en = nullptr) {

@@ -10,7 +10,8 @@
 //       parameters, time step; out: new history h, tangential force on i ft, normal force fn, secant k_N;
 //       returns "sliding". kUpdate = false is a setup evaluation (LAMMPS `run` setup): the history is neither
 //       rotated nor incremented (only the Coulomb cap may rescale it).
-//   template <bool kUpdate> static void wall(const WallIn&, const double* prm, double dt, WallOut&)
+//   template <bool kUpdate, bool kEnergy> static bool wall_lanes(n, U, R, dv, w, h0, p0, p1, p2, dt, h, f, tq, fn, kn, en)
+//       a grain-wall contact on plain components (the wall loop vectorises it; wall_contact() below wraps it)
 //   static double normal_force(double U, double Rstar, const double* prm)   F_n, the pair kernel's bits (outputs)
 // The torque arm of pair contacts is the branch length r - U/2 for every registered law (the solver's gather
 // applies it; LAMMPS pair granular uses the same arm); the arm in the slip velocity and at walls is the law's.
@@ -45,5 +46,17 @@ struct WallOut {
   double kn_tangent; // dF_n/dU (servo gain, time step)
   bool sliding;
 };
+
+// A grain-wall contact in the WallIn/WallOut form, for any law: its wall_lanes on plain components (one definition
+// for every law; the registry's scalar wall evaluation).
+template <class Law, bool kUpdate, bool kEnergy = false>
+inline void wall_contact(const WallIn& in, const double* prm, double dt, WallOut& out, double* en = nullptr) {
+  double h[3], f[3], tq[3];
+  out.sliding = Law::template wall_lanes<kUpdate, kEnergy>(in.n.data(), in.U, in.R, in.dv.data(), in.w.data(), in.h0.data(),
+                                                           prm[0], prm[1], prm[2], dt, h, f, tq, out.fn, out.kn_tangent, en);
+  out.h = Vec3(h[0], h[1], h[2]);
+  out.force = Vec3(f[0], f[1], f[2]);
+  out.torque = Vec3(tq[0], tq[1], tq[2]);
+}
 
 }  // namespace cp

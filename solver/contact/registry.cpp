@@ -20,10 +20,10 @@ constexpr WallKernel wall_kernel_of(int isa) {
 template <class Law>
 constexpr ContactLawRow row(std::string_view key, std::string_view source) {
   constexpr WallEval wall_setup = [](const WallIn& in, const double* prm, double dt, WallOut& o) {
-    Law::template wall<false>(in, prm, dt, o);
+    wall_contact<Law, false>(in, prm, dt, o);
   };
   constexpr WallEval wall_step = [](const WallIn& in, const double* prm, double dt, WallOut& o) {
-    Law::template wall<true>(in, prm, dt, o);
+    wall_contact<Law, true>(in, prm, dt, o);
   };
   ContactLawRow r{key, source, Law::kHistory, &Law::params, &Law::wall_params, {}, {wall_setup, wall_step}, {},
                   &Law::normal_force, {}, {}};
