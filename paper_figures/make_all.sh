@@ -62,6 +62,11 @@ draw mid_A_split/fig11_split.png mid_A_split/A__split57.csv mid_A_split/A__split
 draw mid_oedometer_split/fig10_oedometer_split.png mid_oedometer_split/split57/oedometer_path.csv mid_oedometer_split/splitdelete/oedometer_path.csv -- \
   plot_oedometer.py split14/oedometer_path.csv split57/oedometer_path.csv splitdelete/oedometer_path.csv --points 31.5,50 \
   --label "14-ball split" --label "57-ball split (avalanche at 30.8 MPa)" --label deletion -o fig10_oedometer_split.png
+# The same with the crushing criterion checked every 100 steps (the 57-ball avalanche study, results/mid_A_split_test)
+draw mid_oedometer_split/fig10_oedometer_split_check100.png mid_oedometer_split/split57_check100/oedometer_path.csv mid_oedometer_split/split14_check100/oedometer_path.csv -- \
+  plot_oedometer.py split14/oedometer_path.csv split14_check100/oedometer_path.csv split57_check100/oedometer_path.csv split57/oedometer_path.csv \
+  --points 31.5,50 --label "14-ball split, check every step" --label "14-ball split, check every 100 steps" \
+  --label "57-ball split, check every 100 steps" --label "57-ball split, check every step (avalanche)" -o fig10_oedometer_split_check100.png
 # Beyond the paper (issue 17): the energy balance of the probes at A (small); Fig. 9 with both pure-crushing variants
 draw small_A_energy/energy.png small_A_energy/envelope.csv -- plot_energy.py envelope.csv energy.png
 draw mid_A_pure/fig09_pure_crushing.png mid_A_pure/A__base.csv mid_point_A/envelope.csv -- plot_methods.py ../mid_point_A/envelope.csv A__base.csv .

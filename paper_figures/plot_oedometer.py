@@ -39,15 +39,16 @@ def targets_from_checkpoints(folder):
         return []
 
 
-def point_rows(sz, targets, tol=0.02):
-    """Row index of each point: the path reaches the target (in the leg's direction) after the previous point,
-    then the point is the last row of the hold (|sz - target| < tol target) that follows."""
+def point_rows(sz, targets, tol=0.02, reach=0.005):
+    """Row index of each point: the path reaches the target to `reach` (in the leg's direction; exact stops land on
+    it to round-off, and a path that stopped short, e.g. in an avalanche at 98 % of A, has no point) after the
+    previous point, then the point is the last row of the hold (|sz - target| < tol target) that follows."""
     out, i = [], 0
     for t in targets:
         if i >= len(sz):
             break
         sign = 1.0 if t >= sz[i] else -1.0
-        hit = np.nonzero(sign * (sz[i:] - t) >= -tol * t)[0]
+        hit = np.nonzero(sign * (sz[i:] - t) >= -reach * t)[0]
         if not len(hit):
             break
         j = i + hit[0]

@@ -24,3 +24,15 @@ assert abs(fA / A - 1) < 0.2, fit
 assert abs((fa0 - a0 + 180) % 360 - 180) < 3.5, fit
 assert fB < 0 and abs(fB / B - 1) < 0.5, fit
 print(f"ok: truncated cosine fit A {fA:.3e} (true {A:.1e}), a0 {fa0:.1f} ({a0}), B {fB:.3e} ({B:.1e})")
+
+# Oedometric points (plot_oedometer.point_rows): a point is marked at the end of its hold; a path that stopped
+# short of a target (the 57-ball avalanche at 98 % of A) gets no point there.
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "paper_figures"))
+import plot_oedometer
+ramp = np.linspace(1.0, 31.5, 50)
+path = np.concatenate([ramp, np.full(5, 31.5), np.linspace(33.0, 50.0, 30), np.full(4, 50.0)])
+rows = plot_oedometer.point_rows(path, [31.5, 50.0])
+assert rows == [54, 88], rows
+short = np.concatenate([np.linspace(1.0, 30.9, 60), np.linspace(30.9, 30.4, 10)])
+assert plot_oedometer.point_rows(short, [31.5, 50.0]) == [], plot_oedometer.point_rows(short, [31.5, 50.0])
+print("ok: oedometric points marked at the end of their holds, none on a path that stopped short")
