@@ -59,6 +59,9 @@ draw mid_A_methods/fig08_load_unload.png mid_A_methods/A__base.csv mid_point_A/e
   plot_methods.py ../mid_point_A/envelope.csv A__base.csv .
 draw mid_A_split/fig11_split.png mid_A_split/A__split57.csv mid_A_split/A__splitdelete.csv mid_point_A/envelope.csv -- \
   plot_split.py ../mid_point_A/envelope.csv 57=A__split57.csv delete=A__splitdelete.csv fig11_split.png
+# Fig. 11 with the criterion checked every 100 steps (the 57-ball avalanche study)
+draw mid_A_split_check100/fig11_split_check100.png mid_point_A/envelope.csv mid_A_split_check100/A__split57.csv -- \
+  plot_split.py ../mid_point_A/envelope.csv "14, every 100 steps=A__split14.csv" "57, every 100 steps=A__split57.csv" fig11_split_check100.png
 draw mid_oedometer_split/fig10_oedometer_split.png mid_oedometer_split/split57/oedometer_path.csv mid_oedometer_split/splitdelete/oedometer_path.csv -- \
   plot_oedometer.py split14/oedometer_path.csv split57/oedometer_path.csv splitdelete/oedometer_path.csv --points 31.5,50 \
   --label "14-ball split" --label "57-ball split (avalanche at 30.8 MPa)" --label deletion -o fig10_oedometer_split.png
