@@ -352,7 +352,8 @@ void write_states_table(const Campaign& c) {
     sim.set_threads(1);
     sim.compute_forces();
     std::optional<CrushModel> crush;
-    if (c.crushing.enabled) {
+    // A state confined without a radial path has no crushing record: no counters to show.
+    if (c.crushing.enabled && has_checkpoint_extra(s.checkpoint, "crushing")) {
       const std::vector<double> saved = read_checkpoint_extra(s.checkpoint, "crushing");
       if (!saved.empty()) {
         crush.emplace(c.crushing.params);
