@@ -89,7 +89,8 @@ Section<CampaignFile> probe_section() {
   Section<CampaignFile> s = in_plan(sections::probe(), &Campaign::probe);
   s.doc = "the probes: directions, models and one probe (paper §3)";
   s.rows.insert(s.rows.begin(),
-                {{"directions", "", capped(ge(1), 3600), "directions over 360 deg (the cap: 0.1 deg apart)", plan_field(&Campaign::directions)},
+                {{"plane", "", any(), sections::kPlaneDoc, plan_field(&Campaign::plane), sections::kPlanes},
+                 {"directions", "", capped(ge(1), 3600), "directions over 360 deg (the cap: 0.1 deg apart)", plan_field(&Campaign::directions)},
                  {"first_deg", "deg", any(), "the first direction", plan_field(&Campaign::first_deg)},
                  {"models", "", any(), "the tasks of each direction", field(&CampaignFile::models),
                   {"reference", "noncrushable", "elastic", "load_unload_reference", "load_unload_noncrushable", "pure_crushing",
@@ -160,6 +161,14 @@ void check_campaign(CampaignFile& f, Document& d) {
                         TaskModel::LoadUnloadNonCrushable, TaskModel::PureCrushing, TaskModel::PureCrushingProbed})
       if (m == to_string(t)) c.models.push_back(t);
   if (c.models.empty()) d.fail("probe.models", "must not be empty");
+  // In the deviatoric plane the tables are a deviatoric envelope's: the parallel probes only (the load-unload and
+  // pure-crushing columns are Rendulic).
+  sections::refuse_convention_off_rendulic(d, c.plane, "probe.plane");
+  if (c.plane == "deviatoric")
+    for (TaskModel m : c.models)
+      if (m != TaskModel::Reference && m != TaskModel::NonCrushable && m != TaskModel::Elastic)
+        d.fail("probe.models", std::string("'") + to_string(m) + "' is a Rendulic-plane model: probe.plane = \"deviatoric\" (line " +
+                                   std::to_string(d.line("probe.plane")) + ") runs reference, noncrushable and elastic");
   for (TaskModel m : c.models)
     if ((m == TaskModel::PureCrushing || m == TaskModel::PureCrushingProbed) && !c.crushing.enabled)
       d.fail("probe.models", std::string(to_string(m)) + " needs a [crushing] section");

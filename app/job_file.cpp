@@ -161,10 +161,7 @@ void check_job(JobConfig& c, Document& d) {
     d.fail("oedometer", "a " + c.kind + " job runs no oedometric path (" + kind_at + ")");
   for (const char* sec : {"envelope", "probe"})
     if (d.has(sec) && c.kind != "envelope") d.fail(sec, "a " + c.kind + " job runs no probes: only with job.kind = \"envelope\" (" + kind_at + ")");
-  // A deviatoric envelope measures its directions by the Lode angle: a Rendulic convention would be ignored.
-  if (c.envelope.plane == "deviatoric" && d.has("probe.convention"))
-    d.fail("probe.convention", "applies to the Rendulic plane only: envelope.plane = \"deviatoric\" (line " +
-                                   std::to_string(d.line("envelope.plane")) + ") takes Lode angles theta");
+  sections::refuse_convention_off_rendulic(d, c.envelope.plane, "envelope.plane");
   if (!c.checkpoint.empty()) {
     if (c.kind == "triaxial") d.fail("job.checkpoint", "a triaxial job packs its own specimen");
     for (const auto& [key, line] : d.keys_set())

@@ -191,13 +191,20 @@ Section<OedometerSpec> oedometer() {
   return s;
 }
 
+const char* const kPlaneDoc =
+    "rendulic: directions alpha in the Rendulic plane (probe.convention, paper eq 9); deviatoric: true-triaxial probes at fixed "
+    "p, directions the Lode angle theta (0 axial z compression = Rendulic 125.26, 120 x, 240 y compression; probes/deviatoric.hpp)";
+
+void refuse_convention_off_rendulic(const Document& d, const std::string& plane, const std::string& plane_key) {
+  if (plane == "deviatoric" && d.has("probe.convention"))
+    d.fail("probe.convention", "applies to the Rendulic plane only: " + plane_key + " = \"deviatoric\" (line " +
+                                   std::to_string(d.line(plane_key)) + ") takes Lode angles theta");
+}
+
 Section<EnvelopeSpec> envelope() {
   Section<EnvelopeSpec> s{"envelope", "a response envelope (paper §3.1): regular directions + extra ones"};
   s.rows = {
-      {"plane", "", any(), "rendulic: directions alpha in the Rendulic plane (probe.convention, paper eq 9); deviatoric: true-triaxial "
-                           "probes at fixed p, directions the Lode angle theta (0 axial z compression = Rendulic 125.26, 120 x, "
-                           "240 y compression; probes/deviatoric.hpp)",
-       field(&EnvelopeSpec::plane), {"rendulic", "deviatoric"}},
+      {"plane", "", any(), kPlaneDoc, field(&EnvelopeSpec::plane), kPlanes},
       {"directions", "", capped(ge(1), 3600), "regular directions over 360 deg (the cap: 0.1 deg apart)", field(&EnvelopeSpec::directions)},
       {"first_deg", "deg", any(), "the first regular direction", field(&EnvelopeSpec::first_deg)},
       {"extra_deg", "deg", any(), "further directions (125.26 = DC: dsz = -2 dsx, where plastic strains peak; none by default in the "

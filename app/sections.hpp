@@ -23,6 +23,12 @@ schema::Section<OedometerSpec> oedometer();
 schema::Section<EnvelopeSpec> envelope();
 schema::Section<ProbeSpec> probe();
 
+// The plane of the probe directions, one key of envelopes ([envelope] plane) and campaigns ([probe] plane).
+extern const char* const kPlaneDoc;
+inline const std::vector<std::string> kPlanes = {"rendulic", "deviatoric"};
+// A deviatoric plane takes Lode angles: a Rendulic probe.convention would be ignored, so it is refused.
+void refuse_convention_off_rendulic(const schema::Document& d, const std::string& plane, const std::string& plane_key);
+
 // The keys of these sections that a file may set over a state read from a checkpoint (state handover,
 // app/handover.hpp): solver, contact, material and walls.
 bool applies_over_state(const std::string& key);

@@ -79,6 +79,8 @@ def convention_label(attrs):
     conv = attrs.get("angle_convention", "rendulic").split()[0] if attrs.get("angle_convention") else "rendulic"
     if conv == "xz":
         return r"$\alpha_{\Delta\sigma}$ [deg] = atan($\Delta\sigma_z/\Delta\sigma_x$) (xz)"
+    if conv.startswith("deviatoric"):
+        return r"Lode angle $\theta_{\Delta\sigma}$ [deg] at fixed p (0: axial compression)"
     return r"$\alpha_{\Delta\sigma}$ [deg] = atan($\Delta\sigma_z/\Delta\sigma_r$), $\Delta\sigma_r=\sqrt{2}\Delta\sigma_x$"
 
 

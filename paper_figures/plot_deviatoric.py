@@ -7,7 +7,8 @@ The plane is drawn as seen down the hydrostatic axis, axial (z) compression up: 
 direction at fixed p, Rendulic alpha 125.26 deg) points up, x compression (theta 120) lower left, y compression
 (theta 240) lower right (probes/deviatoric.hpp: e1 = (-1,-1,2)/sqrt(6), e2 = (1,-1,0)/sqrt(2)).
 Reads crushprobe's envelope.csv of a job with envelope.plane = "deviatoric" (columns theta_sigma_deg, dsigma_x/y/z,
-de_d1_<m>, de_d2_<m>, de_dev_<m>, de_vol_<m> for m = ref, ep, e, pu, pc) and, when present beside it or given,
+de_d1_<m>, de_d2_<m>, de_dev_<m>, de_vol_<m> for m = ref, ep, e, pu, pc), or a table tables/<state>__<study>.csv of a
+campaign with probe.plane = "deviatoric" (the same columns), and, when present beside it or given,
 envelope_summary.csv (fit_A, fit_alpha0_deg, fit_B, flow_direction_deg, flow_vol_ratio by component: 0 total,
 1 elastic, 2 plastic uncrushable, 3 plastic crushing); without it the flows are computed here as crushprobe does
 (magnitude-weighted mean of the probes above 10 % of the largest).

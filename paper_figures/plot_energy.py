@@ -4,7 +4,7 @@ the energy balance of every probe direction, from crushprobe's envelope.csv with
 dissipation by mechanism (sliding, local damping, crushing) of the reference and non-crushable probes, and the
 dissipation that crushing causes (reference minus non-crushable, dissipated_pc), against the stress-probe
 direction; right: the boundary work and the energy efficiency (share stored elastically) of each model, with the
-ledger's closure error.
+ledger's closure error. Also a campaign table (tables/<state>__<study>.csv) with the ledger, in either plane.
 Usage: /usr/bin/python3 plot_energy.py envelope.csv out.png"""
 import argparse
 import os
@@ -27,7 +27,8 @@ def main():
     d, attrs = figlib.read_table(a.table)
     if not figlib.has(d, "work_ref"):
         sys.exit(f"{a.table}: no energy columns (run the envelope with probe.energy_ledger = true)")
-    al = d["alpha_sigma_deg"]
+    # the direction: alpha in the Rendulic plane, or the Lode angle of a deviatoric-plane envelope or campaign table
+    al = d["theta_sigma_deg"] if figlib.has(d, "theta_sigma_deg") else d["alpha_sigma_deg"]
     o = np.argsort(al)
     al = al[o]
     col = lambda name: d[name][o] * 1e6  # uJ

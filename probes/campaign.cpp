@@ -67,7 +67,8 @@ std::vector<CampaignTask> Campaign::tasks() const {
           CampaignTask t;
           t.state = s, t.study = u, t.direction = d, t.model = m;
           t.alpha_deg = std::fmod(first_deg + 360.0 * d / directions, 360.0);  // in [0, 360), as envelope angles()
-          t.key = fmt::format("{}/{}/a{:02d}/{}", states[s].name, studies[u].name, d, short_tag(m));
+          // 't' for Lode angles: a folder of Rendulic results is never read back as a deviatoric campaign's
+          t.key = fmt::format("{}/{}/{}{:02d}/{}", states[s].name, studies[u].name, plane == "deviatoric" ? 't' : 'a', d, short_tag(m));
           out.push_back(t);
         }
   return out;
@@ -77,9 +78,13 @@ std::string Campaign::result_path(const CampaignTask& t) const { return output +
 
 // --------------------------------------------------------------------------------------------- results
 double TaskResult::get(const std::string& name) const {
-  for (const auto& [k, v] : values)
-    if (k == name) return v;
+  if (const double* v = find(name)) return *v;
   throw InputError("task " + key + ": no value '" + name + "'");
+}
+const double* TaskResult::find(const std::string& name) const {
+  for (const auto& [k, v] : values)
+    if (k == name) return &v;
+  return nullptr;
 }
 
 void write_task_result(const std::string& path, const TaskResult& r) {
@@ -123,6 +128,21 @@ void put_probe(TaskResult& r, const std::string& pre, const ProbeResult& p) {
   v.emplace_back(pre + "overshoot", p.overshoot ? 1.0 : 0.0);
   v.emplace_back(pre + "steps", (double)p.steps);
   v.emplace_back(pre + "sliding_max", (double)p.sliding_contacts_max);
+  if (p.has_energy) {  // probe.energy_ledger; without it a task file is as before
+    for (const EnergyField& f : kEnergyFields) v.emplace_back(pre + "energy_" + f.name, p.energy.*f.value);
+    v.emplace_back(pre + "energy_steps", (double)p.energy.steps);
+  }
+}
+// What the tables show of a task's probe (put_probe's values).
+ProbeColumns columns_of(const TaskResult& r) {
+  ProbeColumns p{{r.get("de_x"), r.get("de_y"), r.get("de_z")}, r.get("events"), r.get("mass_lost"), r.get("equilibrated"),
+                 r.get("overshoot"), r.get("steps")};
+  if (r.find("energy_work")) {
+    p.has_energy = true;
+    for (const EnergyField& f : kEnergyFields) p.energy.*f.value = r.get(std::string("energy_") + f.name);
+    p.energy.steps = (uint64_t)r.get("energy_steps");
+  }
+  return p;
 }
 }  // namespace
 
@@ -138,9 +158,12 @@ TaskResult run_task(const Campaign& c, const CampaignTask& t, const Simulation& 
   const CrushModel* hook = proto ? &*proto : nullptr;
   ProbeSpec ps = c.probe;
   ps.alpha_deg = t.alpha_deg;
+  if (c.plane == "deviatoric") ps.convention = "deviatoric";  // alpha_deg is the Lode angle theta
   TaskResult r;
   r.key = t.key;
   r.values.emplace_back("alpha_deg", t.alpha_deg);
+  // The deviatoric tables are the envelope's, whose quality columns need the grains (Rendulic task files unchanged).
+  if (c.plane == "deviatoric") r.values.emplace_back("grains", (double)state.p.size());
   const std::array<double, 3> ds = probe_increment(ps, start.measure());
   for (int a = 0; a < 3; ++a) r.values.emplace_back(std::string("dsigma_") + "xyz"[a], ds[a]);
   switch (t.model) {
@@ -788,9 +811,11 @@ CampaignRunStats run_campaign(const Campaign& c, const CampaignRunOptions& o) {
 
 // ----------------------------------------------------------------------------------------------- gather
 namespace {
+using StudyResults = std::map<std::pair<int, TaskModel>, TaskResult>;
+bool has_model(const Campaign& c, TaskModel m) { return std::find(c.models.begin(), c.models.end(), m) != c.models.end(); }
 // The task results of one state and study, by (direction, model).
-std::map<std::pair<int, TaskModel>, TaskResult> study_results(const Campaign& c, size_t state, size_t study) {
-  std::map<std::pair<int, TaskModel>, TaskResult> res;
+StudyResults study_results(const Campaign& c, size_t state, size_t study) {
+  StudyResults res;
   for (const CampaignTask& t : c.tasks()) {
     if (t.state != state || t.study != study) continue;
     auto r = read_task_result(c.result_path(t), t.key);
@@ -799,11 +824,16 @@ std::map<std::pair<int, TaskModel>, TaskResult> study_results(const Campaign& c,
   }
   return res;
 }
-}  // namespace
+// The rows of model m over the directions.
+std::vector<ProbeColumns> rows_of(const Campaign& c, const StudyResults& res, TaskModel m) {
+  std::vector<ProbeColumns> rows;
+  for (int d = 0; d < c.directions; ++d) rows.push_back(columns_of(res.at({d, m})));
+  return rows;
+}
 
-ResultsTable campaign_table(const Campaign& c, size_t state, size_t study) {
-  const std::map<std::pair<int, TaskModel>, TaskResult> res = study_results(c, state, study);
-  auto has = [&](TaskModel m) { return std::find(c.models.begin(), c.models.end(), m) != c.models.end(); };
+// The Rendulic plane: every model of the campaign, the load-unload and pure-crushing columns (eqs 13, 15, 16).
+ResultsTable rendulic_table(const Campaign& c, const StudyResults& res) {
+  auto has = [&](TaskModel m) { return has_model(c, m); };
   ResultsTable tab;
   auto col = [&](const std::string& name, auto fn) {
     std::vector<double> v;
@@ -821,13 +851,7 @@ ResultsTable campaign_table(const Campaign& c, size_t state, size_t study) {
   col("alpha_sigma_deg", [&](int d) { return get(d, first, "alpha_deg"); });
   for (const char* k : {"dsigma_x", "dsigma_y", "dsigma_z"}) col(k, [&](int d) { return get(d, first, k); });
   using TM = TaskModel;
-  for (TaskModel m : c.models) {
-    std::vector<ProbeColumns> rows;
-    for (int d = 0; d < c.directions; ++d)
-      rows.push_back({{get(d, m, "de_x"), get(d, m, "de_y"), get(d, m, "de_z")}, get(d, m, "events"), get(d, m, "mass_lost"),
-                      get(d, m, "equilibrated"), get(d, m, "overshoot"), get(d, m, "steps")});
-    add_model_columns(tab, short_tag(m), rows);
-  }
+  for (TaskModel m : c.models) add_model_columns(tab, short_tag(m), rows_of(c, res, m));
   for (TaskModel m : {TM::LoadUnloadReference, TM::LoadUnloadNonCrushable})
     if (has(m)) {  // the strain left at the initial stress (eq 11) and the breakages while unloading
       const std::string s = short_tag(m);
@@ -853,13 +877,46 @@ ResultsTable campaign_table(const Campaign& c, size_t state, size_t study) {
         return nn > 0 ? Rendulic::of(e).norm() / nn : 0.0;
       });
     }
+  // The dissipation crushing causes (reference minus non-crushable), as in envelope.csv.
+  if (has(TM::Reference) && has(TM::NonCrushable)) {
+    const auto ref = rows_of(c, res, TM::Reference), ep = rows_of(c, res, TM::NonCrushable);
+    if (has_energy_ledger(ref) && has_energy_ledger(ep))
+      col("dissipated_pc", [&](int d) { return ref[(size_t)d].energy.dissipated() - ep[(size_t)d].energy.dissipated(); });
+  }
+  tab.attrs["angle_convention"] = c.probe.convention + " (rendulic: alpha = atan(dz/dr), dr = sqrt(2) dx, paper eqs 9-10)";
+  return tab;
+}
+
+// The deviatoric plane: the table of a deviatoric envelope of the same state, directions and models.
+ResultsTable deviatoric_table(const Campaign& c, const StudyResults& res) {
+  auto has = [&](TaskModel m) { return has_model(c, m); };
+  ParallelRows p;
+  p.plane = "deviatoric";
+  for (int d = 0; d < c.directions; ++d) {
+    const TaskResult& r = res.at({d, c.models[0]});
+    p.angle_deg.push_back(r.get("alpha_deg"));
+    p.dsigma.push_back({r.get("dsigma_x"), r.get("dsigma_y"), r.get("dsigma_z")});
+    p.grains = (size_t)r.get("grains");
+  }
+  p.has_ref = has(TaskModel::Reference), p.has_ep = has(TaskModel::NonCrushable), p.has_e = has(TaskModel::Elastic);
+  if (p.has_ref) p.ref = rows_of(c, res, TaskModel::Reference);
+  if (p.has_ep) p.ep = rows_of(c, res, TaskModel::NonCrushable);
+  if (p.has_e) p.e = rows_of(c, res, TaskModel::Elastic);
+  return parallel_table(p);
+}
+}  // namespace
+
+ResultsTable campaign_table(const Campaign& c, size_t state, size_t study) {
+  using TM = TaskModel;
+  auto has = [&](TaskModel m) { return has_model(c, m); };
+  const StudyResults res = study_results(c, state, study);
+  ResultsTable tab = c.plane == "deviatoric" ? deviatoric_table(c, res) : rendulic_table(c, res);
   // Paths relative to the campaign file's folder: tables of copies of one campaign compare byte for byte.
   const fs::path base = fs::absolute(fs::path(c.source)).parent_path();
   tab.attrs["campaign"] = fs::path(c.source).filename().string();
   if (!c.settings.empty()) tab.attrs["settings"] = c.settings;
   tab.attrs["state"] = c.states[state].name + " (" + fs::relative(c.states[state].checkpoint, base).string() + ")";
   tab.attrs["study"] = c.studies[study].name;
-  tab.attrs["angle_convention"] = c.probe.convention + " (rendulic: alpha = atan(dz/dr), dr = sqrt(2) dx, paper eqs 9-10)";
   tab.attrs["strain_sign"] = "compression positive";
   if (has(TM::PureCrushing))
     tab.attrs["pure_crushing"] = "de_*_pure: strain of the pure-crushing run; eq15_error = |de_ref - de_ep - de_pure| / |de_ref| (Fig. 9c-d)";
@@ -870,7 +927,7 @@ ResultsTable campaign_table(const Campaign& c, size_t state, size_t study) {
 
 ResultsTable campaign_summary(const Campaign& c) {
   using TM = TaskModel;
-  auto has = [&](TaskModel m) { return std::find(c.models.begin(), c.models.end(), m) != c.models.end(); };
+  auto has = [&](TaskModel m) { return has_model(c, m); };
   ResultsTable sum;
   for (size_t s = 0; s < c.states.size(); ++s)
     for (size_t u = 0; u < c.studies.size(); ++u) {
@@ -900,7 +957,7 @@ ResultsTable campaign_summary(const Campaign& c) {
         comps.push_back({5, "plastic_crushing_load_unload", diff(vec(TM::LoadUnloadReference, "residual_"), vec(TM::LoadUnloadNonCrushable, "residual_"))});
       if (has(TM::PureCrushing)) comps.push_back({6, "pure_crushing", vec(TM::PureCrushing, "de_")});
       if (has(TM::PureCrushingProbed)) comps.push_back({7, "pure_crushing_probed", vec(TM::PureCrushingProbed, "de_")});
-      const ResultsTable part = summary_rows(alpha, comps);
+      const ResultsTable part = summary_rows(alpha, comps, c.plane);
       if (sum.names.empty()) {
         sum.add("state", {});
         sum.add("study", {});
@@ -917,10 +974,16 @@ ResultsTable campaign_summary(const Campaign& c) {
   for (size_t s = 0; s < c.states.size(); ++s)
     sum.attrs["state_" + std::to_string(s)] = c.states[s].name + " (" + fs::relative(c.states[s].checkpoint, base).string() + ")";
   for (size_t u = 0; u < c.studies.size(); ++u) sum.attrs["study_" + std::to_string(u)] = c.studies[u].name;
-  sum.attrs["angle_convention"] = c.probe.convention + " (rendulic: alpha = atan(dz/dr), dr = sqrt(2) dx, paper eqs 9-10)";
   sum.attrs["strain_sign"] = "compression positive";
-  sum.attrs["fits"] = "truncated cosine |de| = max(0, A cos(alpha - alpha0) + B) over the campaign's directions (needs >= 4; "
-                      "otherwise 0); flow: magnitude-weighted mean direction of the component's strain increments";
+  if (c.plane == "deviatoric") {  // plane and angle_convention: summary_rows()'s
+    sum.attrs["fits"] = "truncated cosine |de_dev| = max(0, A cos(theta - theta0) + B) of the projections on the deviatoric plane "
+                        "over the campaign's Lode angles (needs >= 4; otherwise 0); flow: magnitude-weighted mean direction of "
+                        "the projections; flow_vol_ratio: their volumetric part per unit deviatoric magnitude";
+  } else {
+    sum.attrs["angle_convention"] = c.probe.convention + " (rendulic: alpha = atan(dz/dr), dr = sqrt(2) dx, paper eqs 9-10)";
+    sum.attrs["fits"] = "truncated cosine |de| = max(0, A cos(alpha - alpha0) + B) over the campaign's directions (needs >= 4; "
+                        "otherwise 0); flow: magnitude-weighted mean direction of the component's strain increments";
+  }
   return sum;
 }
 

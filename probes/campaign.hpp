@@ -57,7 +57,7 @@ const char* to_string(TaskModel m);      // "reference", "noncrushable", "elasti
 const char* short_tag(TaskModel m);      // "ref", "ep", "e", "lu_ref", "lu_ep", "pure", "pure_probed"
 
 struct CampaignTask {
-  std::string key;          // "<state>/<study>/a<NN>/<tag>"
+  std::string key;          // "<state>/<study>/a<NN>/<tag>" (Rendulic alpha), "<state>/<study>/t<NN>/<tag>" (Lode angle)
   size_t state = 0, study = 0;
   int direction = 0;
   double alpha_deg = 0;
@@ -78,6 +78,9 @@ struct Campaign {
   std::vector<CampaignState> states;
   std::vector<CampaignStudy> studies;
   ProbeSpec probe;
+  // "rendulic": directions are alpha in the Rendulic plane (probe.convention); "deviatoric": Lode angles theta of
+  // true-triaxial probes at fixed p (probes/deviatoric.hpp), the tables those of a deviatoric envelope.
+  std::string plane = "rendulic";
   int directions = 8;
   double first_deg = 0;
   std::vector<TaskModel> models;
@@ -101,6 +104,7 @@ struct TaskResult {
   std::string key;
   std::vector<std::pair<std::string, double>> values;
   double get(const std::string& name) const;  // throws InputError when absent
+  const double* find(const std::string& name) const;  // nullptr when absent
 };
 TaskResult run_task(const Campaign& c, const CampaignTask& t, const Simulation& state);
 void write_task_result(const std::string& path, const TaskResult& r);
@@ -230,13 +234,15 @@ CampaignRunStats execute_campaign_run(const Campaign& c, CampaignRun& run, const
 // Both, in one process (tests, a run without MPI).
 CampaignRunStats run_campaign(const Campaign& c, const CampaignRunOptions& o);
 
-// Reads every task file and writes output/tables/<state>__<study>.csv/.h5 (one row per direction).
+// Reads every task file and writes output/tables/<state>__<study>.csv/.h5 (one row per direction; in the deviatoric
+// plane the columns of a deviatoric envelope.csv, probes/decomposition.hpp parallel_table()).
 // Returns the number of tables; throws InputError when a task file is missing or incomplete.
 // Also writes output/tables/campaign_summary.csv/.json/.h5 (campaign_summary()).
 size_t gather_campaign(const Campaign& c);
 ResultsTable campaign_table(const Campaign& c, size_t state, size_t study);
 // One row per state x study x strain component: the truncated-cosine fit of the component's magnitude over the
-// directions and its plastic flow direction (probes/envelope.hpp summary_rows(), as envelope_summary.csv).
+// directions and its plastic flow direction (probes/envelope.hpp summary_rows(), as envelope_summary.csv; in the
+// deviatoric plane those of the projections, and flow_vol_ratio).
 // Components (codes of `component`): total (ref), elastic (e), plastic_uncrushable (ep - e), plastic_crushing
 // (ref - ep), plastic (ref - e), plastic_crushing_load_unload (residual lu_ref - lu_ep), pure_crushing (pure),
 // pure_crushing_probed (pure_probed),

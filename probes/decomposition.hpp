@@ -26,11 +26,29 @@ struct ProbeColumns {
 // also work_<tag>, d_elastic_<tag>, d_kinetic_<tag>, friction_<tag>, damping_<tag>, crushing_<tag>,
 // tangential_history_<tag>, dissipated_<tag>, efficiency_<tag>, closure_<tag> (solver/energy.hpp).
 void add_model_columns(ResultsTable& t, const std::string& tag, const std::vector<ProbeColumns>& rows);
+// Every row has its energy ledger (and there is a row).
+bool has_energy_ledger(const std::vector<ProbeColumns>& rows);
 // de_r_<name>, de_z_<name>: the Rendulic components of a - b, one row per direction.
 void add_difference_columns(ResultsTable& t, const std::string& name, const std::vector<std::array<double, 3>>& a,
                             const std::vector<std::array<double, 3>>& b);
 // de_d1_<tag>, de_d2_<tag>, de_dev_<tag>, theta_de_<tag>_deg, de_vol_<tag>: the deviatoric-plane coordinates of
 // each strain increment, their magnitude and direction (Lode angle), and its volumetric part (probes/deviatoric.hpp).
 void add_deviatoric_columns(ResultsTable& t, const std::string& tag, const std::vector<std::array<double, 3>>& de);
+
+// The parallel probes of every direction of an envelope, or of a deviatoric-plane campaign study.
+struct ParallelRows {
+  std::string plane = "rendulic";   // "deviatoric": the angles are Lode angles theta
+  std::string convention;           // of Rendulic angles (ProbeSpec::convention), for the table's attribute
+  std::vector<double> angle_deg;    // one per direction
+  std::vector<std::array<double, 3>> dsigma;
+  std::vector<ProbeColumns> ref, ep, e;  // one per direction of each model run
+  bool has_ref = true, has_ep = true, has_e = true;  // a model not run has no columns, nor do its differences
+  size_t grains = 0;                // of the probed state (avalanche threshold: 1 % of them)
+};
+// The table of envelope.csv: direction columns (alpha_sigma_deg, dsigma_x, dsigma_z; deviatoric: theta_sigma_deg,
+// dsigma_x/y/z, dsigma_mean), add_model_columns of ref, ep, e, the differences pu and pc (eq 16), in the deviatoric
+// plane add_deviatoric_columns of ref, ep, e, pu, pc, then de_ratio_ref_e, events_fraction_ref, avalanche_ref and,
+// with the ledger in ref and ep, dissipated_pc; attributes plane, angle_convention, strain_sign.
+ResultsTable parallel_table(const ParallelRows& d);
 
 }  // namespace cp

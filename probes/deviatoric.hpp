@@ -21,6 +21,11 @@ struct Deviatoric {
   static constexpr double kS2 = 1.414213562373095049;  // sqrt(2)
   static constexpr std::array<double, 3> e1{-1 / kS6, -1 / kS6, 2 / kS6};
   static constexpr std::array<double, 3> e2{1 / kS2, -1 / kS2, 0.0};
+  // The tables' angle_convention attribute of deviatoric-plane envelopes and campaigns.
+  static constexpr const char* kConvention =
+      "deviatoric: theta = atan2(v.e2, v.e1), e1 = (-1,-1,2)/sqrt(6), e2 = (1,-1,0)/sqrt(2), strains compression positive; "
+      "theta 0: axial (z) compression at fixed p (Rendulic alpha 125.26), 120: x compression, 240: y compression, "
+      "180: axial extension; vol = x + y + z";
   static Deviatoric of(const std::array<double, 3>& v) {
     return {e1[0] * v[0] + e1[1] * v[1] + e1[2] * v[2], e2[0] * v[0] + e2[1] * v[1], v[0] + v[1] + v[2]};
   }

@@ -17,11 +17,6 @@
 namespace cp {
 
 namespace {
-// The tables' attribute for deviatoric-plane envelopes (probes/deviatoric.hpp).
-const char* kDeviatoricConvention =
-    "deviatoric: theta = atan2(v.e2, v.e1), e1 = (-1,-1,2)/sqrt(6), e2 = (1,-1,0)/sqrt(2), strains compression positive; "
-    "theta 0: axial (z) compression at fixed p (Rendulic alpha 125.26), 120: x compression, 240: y compression, "
-    "180: axial extension; vol = x + y + z";
 struct FitData {
   const std::vector<double>* a;
   const std::vector<double>* y;
@@ -177,62 +172,16 @@ Envelope run_envelope(const Simulation& start, const EnvelopeSpec& spec, const C
 }
 
 ResultsTable Envelope::table() const {
-  ResultsTable t;
-  auto col = [&](const std::string& name, auto fn) {
-    std::vector<double> v;
-    for (const auto& p : probes) v.push_back(fn(p));
-    t.add(name, v);
-  };
-  const bool deviatoric = plane == "deviatoric";
-  if (deviatoric) {  // true-triaxial probes: all three increments, and their mean (zero to round-off: fixed p)
-    col("theta_sigma_deg", [](const ParallelProbe& p) { return p.ref.alpha_deg; });
-    col("dsigma_x", [](const ParallelProbe& p) { return p.ref.dsigma[0]; });
-    col("dsigma_y", [](const ParallelProbe& p) { return p.ref.dsigma[1]; });
-    col("dsigma_z", [](const ParallelProbe& p) { return p.ref.dsigma[2]; });
-    col("dsigma_mean", [](const ParallelProbe& p) { return (p.ref.dsigma[0] + p.ref.dsigma[1] + p.ref.dsigma[2]) / 3; });
-  } else {
-    col("alpha_sigma_deg", [](const ParallelProbe& p) { return p.ref.alpha_deg; });
-    col("dsigma_x", [](const ParallelProbe& p) { return p.ref.dsigma[0]; });
-    col("dsigma_z", [](const ParallelProbe& p) { return p.ref.dsigma[2]; });
-  }
-  std::vector<ProbeColumns> rows[3];
-  std::vector<std::array<double, 3>> de[3], pu, pc;
+  ParallelRows d;
+  d.plane = plane;
+  d.convention = probes.empty() ? "" : probes[0].ref.convention;
+  d.grains = grains;
   for (const ParallelProbe& p : probes) {
-    const ProbeResult* r[3] = {&p.ref, &p.ep, &p.el};
-    for (int m = 0; m < 3; ++m) rows[m].push_back(ProbeColumns::of(*r[m])), de[m].push_back(r[m]->dstrain);
-    pu.push_back(p.de_pu()), pc.push_back(p.de_pc());
+    d.angle_deg.push_back(p.ref.alpha_deg);
+    d.dsigma.push_back(p.ref.dsigma);
+    d.ref.push_back(ProbeColumns::of(p.ref)), d.ep.push_back(ProbeColumns::of(p.ep)), d.e.push_back(ProbeColumns::of(p.el));
   }
-  const char* tag[3] = {"ref", "ep", "e"};
-  for (int m = 0; m < 3; ++m) add_model_columns(t, tag[m], rows[m]);
-  add_difference_columns(t, "pu", de[1], de[2]);  // eq 16: de_ep - de_e
-  add_difference_columns(t, "pc", de[0], de[1]);  // eq 16: de - de_ep
-  if (deviatoric) {
-    for (int m = 0; m < 3; ++m) add_deviatoric_columns(t, tag[m], de[m]);
-    add_deviatoric_columns(t, "pu", pu);
-    add_deviatoric_columns(t, "pc", pc);
-  }
-  // Probe quality (paper Fig. 13, §4.5): the reference strain relative to the elastic one, and the share of the
-  // grains broken (an avalanche: more than 1 %).
-  auto norm = [](const std::array<double, 3>& e) { return std::sqrt(e[0] * e[0] + e[1] * e[1] + e[2] * e[2]); };
-  col("de_ratio_ref_e", [&](const ParallelProbe& p) { return norm(p.el.dstrain) > 0 ? norm(p.ref.dstrain) / norm(p.el.dstrain) : NAN; });
-  col("events_fraction_ref", [&](const ParallelProbe& p) { return grains ? (double)p.ref.crush_events / grains : 0.0; });
-  col("avalanche_ref", [&](const ParallelProbe& p) { return (double)(grains && p.ref.crush_events > 0.01 * grains); });
-  // Energy by mechanism (issue 17; paper §5 "no attempt has been made to evaluate the energy balance"): the
-  // dissipation the crushing causes, reference minus non-crushable (the decomposition of eq 16 applied to the
-  // dissipated energy: it includes the extra sliding and damping that the breakages set off).
-  const bool energy = !probes.empty() && std::all_of(probes.begin(), probes.end(), [](const ParallelProbe& p) {
-    return p.ref.has_energy && p.ep.has_energy;
-  });
-  if (energy) col("dissipated_pc", [](const ParallelProbe& p) { return p.ref.energy.dissipated() - p.ep.energy.dissipated(); });
-  if (deviatoric) {
-    t.attrs["plane"] = "deviatoric";
-    t.attrs["angle_convention"] = kDeviatoricConvention;
-  } else {
-    t.attrs["angle_convention"] = probes.empty() ? "" : probes[0].ref.convention +
-                                  " (rendulic: alpha = atan(dz/dr), dr = sqrt(2) dx, paper eqs 9-10; xz: atan(dz/dx))";
-  }
-  t.attrs["strain_sign"] = "compression positive";
-  return t;
+  return parallel_table(d);
 }
 
 ResultsTable summary_rows(const std::vector<double>& a, const std::vector<SummaryComponent>& comps, const std::string& plane) {
@@ -272,7 +221,7 @@ ResultsTable summary_rows(const std::vector<double>& a, const std::vector<Summar
   if (deviatoric) {
     t.add("flow_vol_ratio", vol_ratio);
     t.attrs["plane"] = "deviatoric";
-    t.attrs["angle_convention"] = kDeviatoricConvention;
+    t.attrs["angle_convention"] = Deviatoric::kConvention;
   }
   return t;
 }

@@ -123,9 +123,9 @@ void save_probe(const std::string& path, const ProbeResult& r) {
   s += fmt::format("crush_log {}\n", r.crush_log.size());
   for (const CrushEvent& e : r.crush_log) s += event_line(e);
   if (r.has_energy) {  // the energy ledger (only when it ran: records without it read as before)
-    const EnergyBalance& e = r.energy;
-    s += fmt::format("energy {} {} {} {} {} {} {} {} {}\n", num(e.work), num(e.body_work), num(e.tangential_history),
-                     num(e.d_elastic), num(e.d_kinetic), num(e.friction), num(e.damping), num(e.crushing), e.steps);
+    s += "energy";
+    for (const EnergyField& f : kEnergyFields) s += " " + num(r.energy.*f.value);
+    s += fmt::format(" {}\n", r.energy.steps);
   }
   s += "end\n";
   io::write_text_atomic(path, s, "probe record");
@@ -170,8 +170,7 @@ bool load_probe(const std::string& path, ProbeResult& out) {
   if (w == "energy") {
     EnergyBalance& e = r.energy;
     r.has_energy = true;
-    for (double* v : {&e.work, &e.body_work, &e.tangential_history, &e.d_elastic, &e.d_kinetic, &e.friction, &e.damping, &e.crushing})
-      *v = rd.d();
+    for (const EnergyField& f : kEnergyFields) e.*f.value = rd.d();
     e.steps = rd.u();
     w = rd.word();
   }

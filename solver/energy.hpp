@@ -54,4 +54,16 @@ struct EnergyBalance {
 
 EnergyBalance energy_balance(const EnergyTotals& a, const EnergyTotals& b);
 
+// The balance's values in one order, by name: what a record of a balance writes and reads (probe records,
+// campaign task files), with `steps` after them.
+struct EnergyField {
+  const char* name;
+  double EnergyBalance::*value;
+};
+inline constexpr EnergyField kEnergyFields[] = {
+    {"work", &EnergyBalance::work},           {"body_work", &EnergyBalance::body_work},
+    {"tangential_history", &EnergyBalance::tangential_history}, {"d_elastic", &EnergyBalance::d_elastic},
+    {"d_kinetic", &EnergyBalance::d_kinetic}, {"friction", &EnergyBalance::friction},
+    {"damping", &EnergyBalance::damping},     {"crushing", &EnergyBalance::crushing}};
+
 }  // namespace cp

@@ -72,6 +72,9 @@ add_test(NAME campaign_mpi_errors COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/campa
 set_tests_properties(campaign_mpi_errors PROPERTIES LABELS integration SKIP_RETURN_CODE 77 TIMEOUT 300)
 add_test(NAME campaign_chain COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/campaign_chain.sh $<TARGET_FILE:crushprobe>)
 set_tests_properties(campaign_chain PROPERTIES LABELS integration SKIP_RETURN_CODE 77 TIMEOUT 300)
+# Deviatoric-plane campaigns with the energy ledger (issue 17): the tables of a deviatoric envelope job.
+add_test(NAME campaign_deviatoric COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/campaign_deviatoric.sh $<TARGET_FILE:crushprobe>)
+set_tests_properties(campaign_deviatoric PROPERTIES LABELS integration TIMEOUT 300)
 crushprobe_test(test_paths integration)
 # paper_figures/ scripts on synthetic outputs with crushprobe's column names (Debian /usr/bin/python3).
 add_test(NAME paper_figures COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_figures.sh)

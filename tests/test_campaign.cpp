@@ -10,6 +10,8 @@
 
 #include "app/campaign_file.hpp"
 #include "solver/io/columns.hpp"
+#include "probes/deviatoric.hpp"
+#include "probes/envelope.hpp"
 #include "probes/rendulic.hpp"
 #include "solver/guards.hpp"
 #include "solver/io/checkpoint.hpp"
@@ -26,7 +28,8 @@ std::string slurp(const std::string& p) {
   return ss.str();
 }
 // A fresh folder holding the state checkpoint (300 grains at 1 MPa) and a campaign file.
-std::string make_campaign(const std::string& name, const std::string& models) {
+std::string make_campaign(const std::string& name, const std::string& models,
+                          const std::string& probe = "directions = 2\nfirst_deg = 90\nmagnitude = 0.5\n") {
   static const Simulation s = cp::testing::confined_specimen(300, 1e6, 31);
   const fs::path dir = fs::temp_directory_path() / ("crushprobe_campaign_" + name + "_" + std::to_string(::getpid()));
   fs::remove_all(dir);
@@ -39,10 +42,7 @@ output = "out"
 name = "A"
 checkpoint = "A.h5"
 [probe]
-directions = 2
-first_deg = 90
-magnitude = 0.5
-ramp_steps = 1000
+)" + probe + R"(ramp_steps = 1000
 max_hold_steps = 20000
 models = )" + models + R"(
 [crushing]
@@ -151,6 +151,125 @@ ig_stop = 0.8
   bad_c("ig_stop = 0.8\n[probe]", "ig_stop = 0.8\neta = 0.3\n[probe]", "state[2].prepare.eta");  // another path
   bad_c("from = \"B\"\n", "from = \"B\"\ngrains = 500\n", "state[2].prepare.grains");  // B's grains
   bad_c("from = \"B\"\nig_stop = 0.8\n", "from = \"B\"\n", "state[2].prepare.from");  // no stop of its own
+}
+
+// probe.plane = "deviatoric" (issue 17): the directions are Lode angles, the task keys say so ('t', so that a folder of
+// Rendulic results is not read back), and what a deviatoric campaign cannot run is refused naming the key.
+TEST(Campaign, DeviatoricPlaneExpandsToLodeAnglesAndRefusesRendulicOnlyKeys) {
+  const std::string text = R"([campaign]
+name = "d"
+[[state]]
+name = "A"
+checkpoint = "a.h5"
+[probe]
+plane = "deviatoric"
+directions = 3
+models = ["reference", "elastic"]
+)";
+  const Campaign c = parse_campaign(text, "/some/dir/d.toml");
+  EXPECT_EQ(c.plane, "deviatoric");
+  const auto t = c.tasks();
+  ASSERT_EQ(t.size(), 6u);
+  EXPECT_EQ(t[0].key, "A/base/t00/ref");
+  EXPECT_EQ(t[5].key, "A/base/t02/e");
+  EXPECT_EQ(t[2].alpha_deg, 120.0);
+  EXPECT_EQ(parse_campaign(R"([campaign]
+name = "r"
+[[state]]
+name = "A"
+checkpoint = "a.h5"
+[probe]
+models = ["elastic"]
+)", "/some/dir/r.toml").plane, "rendulic");  // the default, with the keys "a<NN>" of before
+  auto bad = [&](const std::string& from, const std::string& to, const std::string& key) {
+    std::string s = text;
+    s.replace(s.find(from), from.size(), to);
+    try {
+      parse_campaign(s, "d.toml");
+      ADD_FAILURE() << "accepted: " << to;
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find("d.toml: line "), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find("key '" + key + "'"), std::string::npos) << e.what();
+    }
+  };
+  bad("\"deviatoric\"", "\"lode\"", "probe.plane");
+  bad("directions = 3", "directions = 3\nconvention = \"xz\"", "probe.convention");  // theta is not a Rendulic angle
+  bad("\"elastic\"]", "\"elastic\", \"load_unload_reference\"]", "probe.models");  // the Rendulic-only models
+  bad("\"elastic\"]", "\"pure_crushing\"]\n[crushing]", "probe.models");
+}
+
+// A deviatoric campaign's table is the deviatoric envelope's (the engine of an envelope job, run_envelope, on the same
+// state, Lode angles, models and probe), column for column and bit for bit, energy ledger included; its summary rows
+// are the envelope summary's with flow_vol_ratio; the physics: every increment keeps p and points at its theta, and
+// the ledger closes.
+TEST(Campaign, DeviatoricTableIsTheDeviatoricEnvelopesWithItsEnergyLedger) {
+  const Campaign c = load_campaign(make_campaign("dev", R"(["reference", "noncrushable", "elastic"])",
+                                                 "plane = \"deviatoric\"\ndirections = 3\nmagnitude = 0.3\nenergy_ledger = true\n"));
+  CampaignRunOptions o;
+  o.threads = 2;
+  o.progress = false;
+  EXPECT_EQ(run_campaign(c, o).computed, 9u);
+  ASSERT_EQ(gather_campaign(c), 1u);
+  const ResultsTable t = campaign_table(c, 0, 0);
+
+  EnvelopeSpec es;
+  es.plane = "deviatoric";
+  es.directions = 3;
+  es.extra_deg.clear();  // as the job file does in the deviatoric plane
+  es.probe = c.probe;
+  es.threads = 2;
+  Simulation start = c.open_state(c.states[0].checkpoint, false);
+  start.set_threads(1);
+  const CrushModel crush(c.crushing.params);
+  const Envelope env = run_envelope(start, es, &crush);
+  const ResultsTable e = env.table();
+  ASSERT_EQ(t.names, e.names);
+  auto same = [](const std::vector<double>& a, const std::vector<double>& b) {
+    if (a.size() != b.size()) return false;
+    for (size_t k = 0; k < a.size(); ++k)
+      if (!(a[k] == b[k] || (std::isnan(a[k]) && std::isnan(b[k])))) return false;
+    return true;
+  };
+  for (size_t k = 0; k < t.names.size(); ++k) EXPECT_TRUE(same(t.cols[k], e.cols[k])) << t.names[k];
+  EXPECT_EQ(t.attrs.at("plane"), "deviatoric");
+  EXPECT_EQ(t.attrs.at("angle_convention"), e.attrs.at("angle_convention"));
+  for (const auto& n : t.names) EXPECT_TRUE(find_column(n).has_value()) << n;
+
+  auto col = [&](const std::string& n) {
+    const auto it = std::find(t.names.begin(), t.names.end(), n);
+    if (it == t.names.end()) ADD_FAILURE() << "no column " << n;
+    return it == t.names.end() ? std::vector<double>(3, NAN) : t.cols[(size_t)(it - t.names.begin())];
+  };
+  EXPECT_EQ(col("theta_sigma_deg"), (std::vector<double>{0, 120, 240}));
+  for (size_t k = 0; k < 3; ++k) {
+    const std::array<double, 3> ds = {col("dsigma_x")[k], col("dsigma_y")[k], col("dsigma_z")[k]};
+    const double mag = std::sqrt(ds[0] * ds[0] + ds[1] * ds[1] + ds[2] * ds[2]);
+    EXPECT_NEAR(mag, probe_magnitude(c.probe, start.measure()), 1e-12 * mag);  // 30 % of sigma_1
+    EXPECT_LE(std::abs(col("dsigma_mean")[k]), 1e-15 * mag) << k;
+    EXPECT_LT(std::abs(std::remainder(Deviatoric::of(ds).angle_deg() - col("theta_sigma_deg")[k], 360.0)), 1e-9) << k;
+  }
+  // The ledger of every probe (work, stored, kinetic, sliding, damping, crushing) and what crushing dissipated.
+  for (const char* m : {"ref", "ep", "e"})
+    for (size_t k = 0; k < 3; ++k) {
+      EXPECT_GT(col(std::string("work_") + m)[k], 0.0) << m << " " << k;
+      EXPECT_LT(std::abs(col(std::string("closure_") + m)[k]), 0.01) << m << " " << k;
+    }
+  col("dissipated_pc");
+  std::printf("deviatoric campaign: events_ref %g %g %g; closure ref %.2e %.2e %.2e; dissipated_pc %.3e %.3e %.3e J\n",
+              col("events_ref")[0], col("events_ref")[1], col("events_ref")[2], col("closure_ref")[0], col("closure_ref")[1],
+              col("closure_ref")[2], col("dissipated_pc")[0], col("dissipated_pc")[1], col("dissipated_pc")[2]);
+
+  // The summary: state, study, then the envelope summary's columns (flow_vol_ratio last), its rows for components 0-3.
+  const ResultsTable s = campaign_summary(c), es_ = env.summary();
+  std::vector<std::string> names = {"state", "study"};
+  names.insert(names.end(), es_.names.begin(), es_.names.end());
+  ASSERT_EQ(s.names, names);
+  EXPECT_EQ(s.names.back(), "flow_vol_ratio");
+  EXPECT_EQ(s.attrs.at("plane"), "deviatoric");
+  ASSERT_EQ(s.cols[0].size(), 5u);  // total, elastic, plastic uncrushable, plastic crushing, plastic
+  for (size_t k = 0; k < es_.names.size(); ++k)
+    EXPECT_TRUE(same(std::vector<double>(s.cols[k + 2].begin(), s.cols[k + 2].begin() + 4), es_.cols[k])) << es_.names[k];
+  fs::remove_all(fs::path(c.source).parent_path());
 }
 
 // Directions lie in [0, 360) whatever first_deg (as the envelope's): 67.5 + 7 x 45 is 22.5, not 382.5.

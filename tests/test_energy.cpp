@@ -3,12 +3,18 @@
 // = m v0^2 / 7), the damping term's work in free fall (D_d = delta x the work of gravity), a deleted grain (the
 // ledger's crushing removal = the stored and kinetic energy it takes away), and the closure of small probes with and
 // without crushing. It only observes: trajectories are bit-identical with it on or off, and its totals are the
-// same for any thread count.
+// same for any thread count; a balance kept on disk (probe records) reads back to the same bits.
+#include <fmt/core.h>
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
 
 #include "probes/probe.hpp"
+#include "probes/probe_store.hpp"
 #include "tests/test_util.hpp"
 
 using namespace cp;
@@ -373,4 +379,31 @@ TEST(EnergyLedger, WallLoopEveryLawAndInstructionSet) {
     EXPECT_NEAR(s.energy().elastic_normal / (e.pair_n + e.wall_n), 1.0, 1e-12) << key;
     EXPECT_NEAR(s.energy().elastic_tangential / (e.pair_t + e.wall_t), 1.0, 1e-12) << key;
   }
+}
+
+// A balance kept on disk (probe records of run --resume; campaign task files write the same fields, kEnergyFields):
+// every field in the record's fixed order and back to the same bits.
+TEST(EnergyLedger, ProbeRecordKeepsEveryFieldInItsOrder) {
+  ProbeResult r;
+  r.has_energy = true;
+  double v = 0.1;
+  for (const EnergyField& f : kEnergyFields) r.energy.*f.value = (v += 1.0) / 3.0;
+  r.energy.steps = 4321;
+  const std::string path = (std::filesystem::temp_directory_path() / ("crushprobe_energy_record_" + std::to_string(::getpid()))).string();
+  save_probe(path, r);
+  std::stringstream text;
+  text << std::ifstream(path).rdbuf();
+  std::string want = "\nenergy";
+  for (const EnergyField& f : kEnergyFields) want += fmt::format(" {:.17g}", r.energy.*f.value);
+  EXPECT_NE(text.str().find(want + " 4321\n"), std::string::npos) << text.str();
+  std::vector<std::string> order;  // the order of the records written before the list
+  for (const EnergyField& f : kEnergyFields) order.emplace_back(f.name);
+  EXPECT_EQ(order, (std::vector<std::string>{"work", "body_work", "tangential_history", "d_elastic", "d_kinetic", "friction",
+                                              "damping", "crushing"}));
+  ProbeResult back;
+  ASSERT_TRUE(load_probe(path, back));
+  EXPECT_TRUE(back.has_energy);
+  for (const EnergyField& f : kEnergyFields) EXPECT_EQ(back.energy.*f.value, r.energy.*f.value) << f.name;
+  EXPECT_EQ(back.energy.steps, 4321u);
+  std::filesystem::remove(path);
 }

@@ -21,8 +21,9 @@ const std::vector<ColumnInfo>& column_dictionary() {
       {"de_[rz]_<m>", "-", false, "Rendulic strain increment of model <m>; pu = plastic-uncrushable (ep - e), pc = plastic-"
                                   "crushing (ref - ep, eq. 16), pc_lu = crushing residual of the load-unload probes (eq. 13)"},
       {"alpha_de_<m>_deg", "deg", false, "direction of the strain increment of model <m> in the Rendulic plane"},
-      // deviatoric-plane envelopes (envelope.plane = "deviatoric"; probes/deviatoric.hpp): e1 = (-1,-1,2)/sqrt(6),
-      // e2 = (1,-1,0)/sqrt(2); Lode angles theta = atan2(v.e2, v.e1), 0 = axial (z) compression, 120 x, 240 y
+      // deviatoric-plane envelopes and campaigns (envelope.plane, a campaign's probe.plane = "deviatoric";
+      // probes/deviatoric.hpp): e1 = (-1,-1,2)/sqrt(6), e2 = (1,-1,0)/sqrt(2); Lode angles theta = atan2(v.e2, v.e1),
+      // 0 = axial (z) compression, 120 x, 240 y
       {"theta_sigma_deg", "deg", false, "Lode angle theta of the stress probe in the deviatoric plane (fixed p): 0 axial (z) "
                                         "compression (= Rendulic alpha 125.26), 120 x compression, 240 y compression, 180 axial extension"},
       {"dsigma_mean", "Pa", false, "mean of the probe's stress increments (dsx + dsy + dsz) / 3: zero to round-off for a deviatoric probe"},
