@@ -52,6 +52,9 @@ draw mid_point_B/fig15a_gsd_AB.png mid_point_B/gsd_B.csv -- plot_gsd.py gsd_star
 draw mid_point_C/fig15a_gsd_ABC.png mid_point_C/gsd_C.csv mid_point_B/gsd_B.csv -- \
   plot_gsd.py ../mid_point_B/gsd_start.csv ../mid_point_B/gsd_A.csv ../mid_point_B/gsd_B.csv gsd_C.csv fig15a_gsd_ABC.png \
   --label start --label A --label B --label C
+# Beyond the paper (issue 17 item 4): deviatoric envelope + energy at Table-4 state A0 (probes/campaigns/deviatoric_A0.toml)
+draw deviatoric_A0/deviatoric_A0.png deviatoric_A0/A0__base.csv -- plot_deviatoric.py A0__base.csv deviatoric_A0.png campaign_summary.csv
+draw deviatoric_A0/energy_A0.png deviatoric_A0/A0__base.csv -- plot_energy.py A0__base.csv energy_A0.png
 # Beyond the paper (issue 17): the deviatoric-plane envelope at A (paper_figures/jobs/mid_A_deviatoric.toml)
 draw mid_A_deviatoric/deviatoric_A.png mid_A_deviatoric/envelope.csv -- plot_deviatoric.py envelope.csv deviatoric_A.png
 # Figs 8-9: load-unload and pure crushing at A; Figs 10-11 and Table 3: post-breakage rules
