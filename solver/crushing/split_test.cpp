@@ -4,8 +4,6 @@
 #include <unordered_map>
 #include <unordered_set>
 
-#include "solver/crushing/proximity.hpp"
-
 namespace cp {
 
 std::vector<SplitBranching> split_branching(const Simulation& sim, const CrushModel& crush, size_t n, uint64_t steps) {
@@ -18,6 +16,11 @@ std::vector<SplitBranching> split_branching(const Simulation& sim, const CrushMo
     return before[a].ratio != before[b].ratio ? before[a].ratio > before[b].ratio : sim.p.id[a] < sim.p.id[b];
   });
   order.resize(std::min(n, order.size()));
+  // An old grain at F >= F_lim now that was below it before the split (or had no record).
+  auto newly_failing = [&](uint64_t id, double r) {
+    const auto it = ratio0.find(id);
+    return r >= 1 && (it == ratio0.end() || it->second < 1);
+  };
   std::vector<SplitBranching> out;
   for (size_t k : order) {
     if (!(before[k].ratio > 0)) break;  // no loaded contact: nothing to learn
@@ -38,8 +41,7 @@ std::vector<SplitBranching> split_branching(const Simulation& sim, const CrushMo
         continue;
       }
       b.max_ratio_others = std::max(b.max_ratio_others, r);
-      const auto it = ratio0.find(s.p.id[q]);
-      b.others_failing += r >= 1 && (it == ratio0.end() || it->second < 1);
+      b.others_failing += newly_failing(s.p.id[q], r);
     }
     if (steps > 0) {  // the hold: every grain that reaches F >= F_lim at any step, once
       std::unordered_set<uint64_t> failed;
@@ -48,8 +50,8 @@ std::vector<SplitBranching> split_branching(const Simulation& sim, const CrushMo
           if (w[q].ratio < 1 || !failed.insert(s.p.id[q]).second) continue;
           if (s.p.id[q] >= first_new) {
             ++b.fragments_failing_window;
-          } else if (const auto it = ratio0.find(s.p.id[q]); it == ratio0.end() || it->second < 1) {
-            ++b.others_failing_window;
+          } else {
+            b.others_failing_window += newly_failing(s.p.id[q], w[q].ratio);
           }
         }
       };
@@ -59,11 +61,8 @@ std::vector<SplitBranching> split_branching(const Simulation& sim, const CrushMo
         const std::vector<CrushModel::Worst> w = c.worst_contacts(s, false);
         scan(w);
         if (t + 1 < steps) continue;
-        for (size_t q = 0; q < s.p.size(); ++q) {
-          if (w[q].ratio < 1 || s.p.id[q] >= first_new) continue;
-          const auto it = ratio0.find(s.p.id[q]);
-          b.others_failing_end += it == ratio0.end() || it->second < 1;
-        }
+        for (size_t q = 0; q < s.p.size(); ++q)
+          if (s.p.id[q] < first_new) b.others_failing_end += newly_failing(s.p.id[q], w[q].ratio);
       }
     }
     out.push_back(b);
