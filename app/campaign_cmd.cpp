@@ -63,7 +63,7 @@ void wait_gently(MPI_Request& req) {
 
 }  // namespace
 
-int run_campaign_command(const std::string& file, int threads, long max_tasks, bool gather, const std::string& schedule) {
+int run_campaign_command(const std::string& file, int threads, long max_tasks, bool gather, const std::string& schedule, bool retry_faulted) {
   int rank = 0, size = 1;
 #ifdef CRUSHPROBE_HAVE_MPI
   int provided = 0, argc = 0;
@@ -119,6 +119,7 @@ int run_campaign_command(const std::string& file, int threads, long max_tasks, b
   o.schedule = schedule == "static" ? Schedule::Static : Schedule::Dynamic;
   o.progress = rank == 0;
   o.report = rank == 0;
+  o.retry_faulted = retry_faulted;
 
   if ((rc = agree(attempt([&] {
          // before any task is handed out: a temporary of a dead process is a killed run's (issue 15)
@@ -147,25 +148,26 @@ int run_campaign_command(const std::string& file, int threads, long max_tasks, b
     MPI_Iallgather(&mine, 1, MPI_INT, per.data(), 1, MPI_INT, MPI_COMM_WORLD, &req);
     wait_gently(req);
     for (int r = 1; r < size; ++r) tr.remote_workers += per[r];
-    // A report travels as 5 doubles (rank, task, seconds, outcome, stop): task indices stay far below 2^53.
+    // A report travels as 6 doubles (rank, task, seconds, outcome, stop, faulted): task indices stay far below 2^53.
     tr.poll = [](TaskReport& r) {
       int flag = 0;
       MPI_Status s;
       MPI_Iprobe(MPI_ANY_SOURCE, kTagAsk, MPI_COMM_WORLD, &flag, &s);
       if (!flag) return false;
-      double b[5];
-      MPI_Recv(b, 5, MPI_DOUBLE, s.MPI_SOURCE, kTagAsk, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
+      double b[6];
+      MPI_Recv(b, 6, MPI_DOUBLE, s.MPI_SOURCE, kTagAsk, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
       r.rank = s.MPI_SOURCE;
       r.task = (long)b[1];
       r.seconds = b[2];
       r.outcome = (int)b[3];
       r.stop = b[4] != 0;
+      r.faulted = b[5] != 0;
       return true;
     };
     tr.answer = [](int to, long task) { MPI_Send(&task, 1, MPI_LONG, to, kTagAnswer, MPI_COMM_WORLD); };
     tr.ask = [](const TaskReport& r) {
-      const double b[5] = {(double)r.rank, (double)r.task, r.seconds, (double)r.outcome, r.stop ? 1.0 : 0.0};
-      MPI_Send(b, 5, MPI_DOUBLE, 0, kTagAsk, MPI_COMM_WORLD);
+      const double b[6] = {(double)r.rank, (double)r.task, r.seconds, (double)r.outcome, r.stop ? 1.0 : 0.0, r.faulted ? 1.0 : 0.0};
+      MPI_Send(b, 6, MPI_DOUBLE, 0, kTagAsk, MPI_COMM_WORLD);
       long task = -1;
       MPI_Request req;
       MPI_Irecv(&task, 1, MPI_LONG, 0, kTagAnswer, MPI_COMM_WORLD, &req);
@@ -193,6 +195,9 @@ int run_campaign_command(const std::string& file, int threads, long max_tasks, b
     } else {
       const size_t n = gather_campaign(c);
       fmt::print("wrote {} table(s) and campaign_summary under {}/tables\n", n, c.output);
+      const ResultsTable f = faulted_tasks(c);
+      if (!f.names.empty())
+        fmt::print("{} task(s) faulted (rows NaN, left out of the fits): {}/tables/faulted_tasks.csv\n", f.rows(), c.output);
     }
   }));
   return finish(rc);

@@ -110,6 +110,9 @@ int main(int argc, char** argv) {
   auto* camp_thr = camp->add_option("--threads", camp_threads, "OpenMP threads per rank (>= 1; default: the campaign file's)");
   auto* camp_max = camp->add_option("--max-tasks", max_tasks, "stop after computing this many tasks (all ranks together); rerun to resume");
   camp->add_flag("--no-gather", no_gather, "do not build the tables at the end");
+  bool retry_faulted = false;
+  camp->add_flag("--retry-faulted", retry_faulted,
+                 "compute the faulted tasks again (a probe stopped by a diagnosed fault is recorded and not repeated otherwise)");
   std::string schedule = "dynamic";
   camp->add_option("--schedule", schedule,
                    "dynamic: rank 0 hands out the next task, longest first, to whichever worker asks (default); static: task k "
@@ -153,7 +156,7 @@ int main(int argc, char** argv) {
       require(!camp_thr->count() || camp_threads >= 1, "--threads", fmt::format("must be >= 1 (got {})", camp_threads));
       require(!camp_thr->count() || camp_threads <= kMaxThreads, "--threads", fmt::format("must be at most {} (got {})", kMaxThreads, camp_threads));
       require(!camp_max->count() || max_tasks >= 0, "--max-tasks", fmt::format("must be >= 0 (got {})", max_tasks));
-      return cp::run_campaign_command(campfile, camp_threads, max_tasks, !no_gather, schedule);
+      return cp::run_campaign_command(campfile, camp_threads, max_tasks, !no_gather, schedule, retry_faulted);
     }
     if (calib->parsed()) {
       const cp::JobConfig c = cp::load_job_file(cfile);

@@ -102,7 +102,11 @@ def draw_envelopes(ax, d, ms=3, arrows=True, legend=True):
             ax.plot(_closed(d["de_r_" + tag][order]), _closed(d["de_z_" + tag][order]), ms=ms, lw=1, label=label,
                     zorder=zo, mfc="none" if tag == "ep" else None, **style)
     if has(d, "de_r_ref", "de_z_ref"):
-        bad = flagged_rows(d)
+        bad = flagged_rows(d) & np.isfinite(d["de_r_ref"]) & np.isfinite(d["de_z_ref"])
+        faulted = faulted_rows(d)
+        if faulted.any():  # no strain to draw: named in the legend by their stress direction
+            angles = ", ".join(f"{a:g}" for a in d["alpha_sigma_deg"][faulted]) if has(d, "alpha_sigma_deg") else ""
+            ax.plot([], [], "x", color="k", label=f"faulted probe ({faulted.sum()}): alpha = {angles} deg")
         if bad.any():
             ax.plot(d["de_r_ref"][bad], d["de_z_ref"][bad], "o", ms=9, mfc="none", mec="tab:red", mew=1.2, zorder=5,
                     label=f"flagged probe ({bad.sum()})")
@@ -192,6 +196,16 @@ def flagged_rows(d):
             bad |= d["overshoot_" + tag] != 0
     if has(d, "avalanche_ref"):
         bad |= d["avalanche_ref"] != 0
+    return bad
+
+
+def faulted_rows(d):
+    """Boolean mask of the campaign probes that stopped with a diagnosed fault (faulted_<tag> = 1 in any model):
+    their strains are NaN (tables/faulted_tasks.csv has the diagnoses)."""
+    bad = np.zeros(len(d), dtype=bool)
+    for tag in ("ref", "ep", "e"):
+        if has(d, "faulted_" + tag):
+            bad |= d["faulted_" + tag] != 0
     return bad
 
 

@@ -77,8 +77,13 @@ std::vector<CampaignTask> Campaign::tasks() const {
 std::string Campaign::result_path(const CampaignTask& t) const { return output + "/results/" + t.file_stem() + ".csv"; }
 
 // --------------------------------------------------------------------------------------------- results
+bool TaskResult::faulted() const {
+  const double* f = find("faulted");
+  return f && *f != 0;
+}
 double TaskResult::get(const std::string& name) const {
   if (const double* v = find(name)) return *v;
+  if (faulted()) return NAN;
   throw InputError("task " + key + ": no value '" + name + "'");
 }
 const double* TaskResult::find(const std::string& name) const {
@@ -90,6 +95,12 @@ const double* TaskResult::find(const std::string& name) const {
 void write_task_result(const std::string& path, const TaskResult& r) {
   std::string s = "crushprobe-task,1\nkey," + r.key + "\n";
   for (const auto& [k, v] : r.values) s += k + "," + fmt::format("{:.17g}", v) + "\n";
+  if (r.faulted()) {  // one line: the message without line breaks
+    std::string d = r.diagnosis;
+    std::replace(d.begin(), d.end(), '\n', ' ');
+    std::replace(d.begin(), d.end(), '\r', ' ');
+    s += "diagnosis," + d + "\n";
+  }
   s += fmt::format("end,{}\n", r.values.size());
   io::write_text_atomic(path, s, "task result");
 }
@@ -106,11 +117,16 @@ std::optional<TaskResult> read_task_result(const std::string& path, const std::s
     const size_t c = line.find(',');
     if (c == std::string::npos) return std::nullopt;
     const std::string name = line.substr(0, c), val = line.substr(c + 1);
+    if (name == "diagnosis") {
+      r.diagnosis = val;
+      continue;
+    }
     char* end = nullptr;
     const double v = std::strtod(val.c_str(), &end);
     if (val.empty() || *end) return std::nullopt;
     if (name == "end") {
       if (v != (double)r.values.size() || std::getline(in, line)) return std::nullopt;
+      if (r.faulted() && r.diagnosis.empty()) return std::nullopt;  // written together
       return r;
     }
     r.values.emplace_back(name, v);
@@ -137,7 +153,15 @@ void put_probe(TaskResult& r, const std::string& pre, const ProbeResult& p) {
 ProbeColumns columns_of(const TaskResult& r) {
   ProbeColumns p{{r.get("de_x"), r.get("de_y"), r.get("de_z")}, r.get("events"), r.get("mass_lost"), r.get("equilibrated"),
                  r.get("overshoot"), r.get("steps")};
-  if (r.find("energy_work")) {
+  p.faulted = r.faulted();
+  if (p.faulted) {  // integer columns: -1 = not measured (the probe stopped at its fault); never equilibrated
+    for (double* v : {&p.events, &p.steps, &p.overshoot})
+      if (std::isnan(*v)) *v = -1;
+    p.equilibrated = 0;
+  }
+  if (p.faulted && !r.find("energy_work")) {  // the ledger's columns of the table show NaN for it
+    for (const EnergyField& f : kEnergyFields) p.energy.*f.value = NAN;
+  } else if (r.find("energy_work")) {
     p.has_energy = true;
     for (const EnergyField& f : kEnergyFields) p.energy.*f.value = r.get(std::string("energy_") + f.name);
     p.energy.steps = (uint64_t)r.get("energy_steps");
@@ -166,6 +190,7 @@ TaskResult run_task(const Campaign& c, const CampaignTask& t, const Simulation& 
   if (c.plane == "deviatoric") r.values.emplace_back("grains", (double)state.p.size());
   const std::array<double, 3> ds = probe_increment(ps, start.measure());
   for (int a = 0; a < 3; ++a) r.values.emplace_back(std::string("dsigma_") + "xyz"[a], ds[a]);
+  try {
   switch (t.model) {
     case TaskModel::Reference: put_probe(r, "", run_probe(start, ps, ModelMode::Reference, hook)); break;
     case TaskModel::NonCrushable: put_probe(r, "", run_probe(start, ps, ModelMode::NonCrushable, hook)); break;
@@ -192,6 +217,14 @@ TaskResult run_task(const Campaign& c, const CampaignTask& t, const Simulation& 
       r.values.emplace_back("fragments_not_rebroken", (double)not_in_state);
       break;
     }
+  }
+  } catch (const RunFault& e) {
+    // A diagnosed fault of this probe is its result (a collapse or blow-up at this state and direction): recorded,
+    // the campaign goes on. What the probe measured before stays in the file; what it did not reads as NaN.
+    r.values.emplace_back("faulted", 1.0);
+    r.values.emplace_back("fault_step", (double)e.step);
+    r.values.emplace_back("fault_grain", e.grain == UINT64_MAX ? -1.0 : (double)e.grain);
+    r.diagnosis = e.what();
   }
   return r;
 }
@@ -522,6 +555,7 @@ long TaskDispatcher::next(const TaskReport& r) {
       ++failed_;
     } else if (r.outcome == TaskReport::Done) {
       ++finished_;
+      if (r.faulted) ++faulted_;
       if (r.rank >= 0 && (size_t)r.rank < per_rank_.size()) ++per_rank_[(size_t)r.rank];
       measured_s_ += r.seconds;
       measured_est_ += est_[(size_t)r.task];
@@ -578,6 +612,10 @@ std::string TaskDispatcher::progress_line() const {
   const double el = std::chrono::duration<double>(now - start).count(), eta = eta_locked(now);
   std::string s = fmt::format("[campaign] tasks {}/{} ({} done before), {} running, {} failed, elapsed {:.0f} s, ETA {}", before_ + finished_,
                               total_, before_, running_.size(), failed_, el, eta < 0 ? std::string("after the first task") : fmt::format("{:.0f} s", eta));
+  if (faulted_) {  // after "failed": the line keeps its start for those who grep it
+    const size_t at = s.find(" failed,");
+    s.insert(at + 8, fmt::format(" {} faulted,", faulted_));
+  }
   if (per_rank_.size() > 1) {
     s += " (";
     for (size_t r = 0; r < per_rank_.size(); ++r) s += fmt::format("{}rank {}: {}", r ? ", " : "", r, per_rank_[r]);
@@ -604,7 +642,8 @@ CampaignRun prepare_campaign_run(const Campaign& c, const CampaignRunOptions& o)
   CampaignRun run;
   run.tasks = c.tasks();
   for (size_t k = 0; k < run.tasks.size(); ++k) {
-    if (read_task_result(c.result_path(run.tasks[k]), run.tasks[k].key)) ++run.skipped;
+    const auto r = read_task_result(c.result_path(run.tasks[k]), run.tasks[k].key);
+    if (r && !(o.retry_faulted && r->faulted())) ++run.skipped;
     else run.todo.push_back(k);
   }
   run.states.resize(c.states.size());
@@ -676,7 +715,7 @@ CampaignRunStats execute_campaign_run(const Campaign& c, CampaignRun& run, const
   std::condition_variable cv_service, cv_workers;
   std::vector<Slot> slots((size_t)threads);
   int alive = threads;
-  size_t computed = 0;
+  size_t computed = 0, faulted = 0;
   double busy = 0, finish = 0;
   std::exception_ptr first_error;
   bool signalled = false;  // a worker stopped asking for a signal
@@ -709,6 +748,10 @@ CampaignRunStats execute_campaign_run(const Campaign& c, CampaignRun& run, const
       try {
         const TaskResult res = run_task(c, t, run.states[t.state]);
         write_task_result(c.result_path(t), res);
+        if (res.faulted()) {  // said when it happens, on the rank that ran it
+          r.faulted = true;
+          fmt::print(stderr, "[campaign] task {} faulted (recorded, the campaign goes on): {}\n", t.key, res.diagnosis);
+        }
       } catch (const Interrupted&) {  // the finished tasks are on disk: a rerun resumes
         r.outcome = TaskReport::Interrupted;
         std::lock_guard<std::mutex> lock(m);
@@ -730,6 +773,7 @@ CampaignRunStats execute_campaign_run(const Campaign& c, CampaignRun& run, const
       std::lock_guard<std::mutex> lock(m);
       busy += r.seconds;
       if (r.outcome == TaskReport::Done) ++computed;
+      if (r.faulted) ++faulted;
       cv_service.notify_all();
     }
     std::lock_guard<std::mutex> lock(m);
@@ -790,6 +834,7 @@ CampaignRunStats execute_campaign_run(const Campaign& c, CampaignRun& run, const
   for (std::thread& t : pool) t.join();
   if (log) std::fclose(log);
   st.computed = computed;
+  st.faulted = faulted;
   st.busy_s = busy;
   st.finish_s = finish;
   if (disp) {
@@ -987,6 +1032,28 @@ ResultsTable campaign_summary(const Campaign& c) {
   return sum;
 }
 
+ResultsTable faulted_tasks(const Campaign& c) {
+  std::vector<double> state, study, dir, model, step, grain;
+  std::vector<std::string> key, why;
+  for (const CampaignTask& t : c.tasks()) {
+    const auto r = read_task_result(c.result_path(t), t.key);
+    if (!r || !r->faulted()) continue;
+    state.push_back((double)t.state), study.push_back((double)t.study), dir.push_back(t.direction), model.push_back((double)t.model);
+    step.push_back(r->get("fault_step")), grain.push_back(r->get("fault_grain"));
+    key.push_back(t.key), why.push_back(r->diagnosis);
+  }
+  ResultsTable tab;
+  if (key.empty()) return tab;
+  tab.add_text("key", key);
+  tab.add("state", state), tab.add("study", study), tab.add("direction", dir), tab.add("model", model);
+  tab.add("fault_step", step), tab.add("fault_grain", grain);
+  tab.add_text("diagnosis", why);
+  tab.attrs["campaign"] = fs::path(c.source).filename().string();
+  tab.attrs["meaning"] = "tasks whose probe stopped with a diagnosed fault (solver/guards.hpp); their table rows are NaN "
+                         "with faulted_<tag> = 1 and the fits leave them out; rerun with --retry-faulted after a fix";
+  return tab;
+}
+
 size_t gather_campaign(const Campaign& c) {
   std::error_code ec;
   fs::create_directories(c.output + "/tables", ec);
@@ -996,6 +1063,12 @@ size_t gather_campaign(const Campaign& c) {
       campaign_table(c, s, u).write(c.output + "/tables/" + c.states[s].name + "__" + c.studies[u].name);
   // No "__" in the name: it cannot be the table of a state and study.
   campaign_summary(c).write(c.output + "/tables/campaign_summary");
+  const ResultsTable f = faulted_tasks(c);
+  if (!f.names.empty()) {
+    f.write(c.output + "/tables/faulted_tasks");
+  } else {  // a table of an earlier gather that no longer holds (the tasks were retried)
+    for (const char* ext : {".csv", ".json", ".h5"}) fs::remove(c.output + "/tables/faulted_tasks" + ext, ec);
+  }
   return n;
 }
 

@@ -100,10 +100,16 @@ struct Campaign {
 };
 
 // One task's numbers, as written to its file ("name,value" lines, %.17g, then "end,<count>").
+// A faulted task (its probe stopped with a RunFault: a diagnosed blow-up, escape or collapse) is a result too: its
+// file has "faulted,1", "fault_step", "fault_grain" and a "diagnosis,<text>" line; a rerun does not repeat it (the
+// same inputs fail the same way) unless asked to (CampaignRunOptions::retry_faulted).
 struct TaskResult {
   std::string key;
   std::vector<std::pair<std::string, double>> values;
-  double get(const std::string& name) const;  // throws InputError when absent
+  std::string diagnosis;  // faulted: the RunFault's message
+  bool faulted() const;
+  // Throws InputError when absent, except in a faulted task: NaN (the probe has no value; tables show NaN there).
+  double get(const std::string& name) const;
   const double* find(const std::string& name) const;  // nullptr when absent
 };
 TaskResult run_task(const Campaign& c, const CampaignTask& t, const Simulation& state);
@@ -151,6 +157,7 @@ struct TaskReport {
   long task = -1;        // index into Campaign::tasks() of the task just finished; -1: none (first request)
   double seconds = 0;    // its duration
   int outcome = Done;    // Failed or Interrupted: no result file; hand out nothing more
+  bool faulted = false;  // Done, with a faulted result (TaskResult::faulted): counted, the campaign goes on
   bool stop = false;     // the worker saw a signal: hand out nothing more
 };
 
@@ -163,7 +170,8 @@ class TaskDispatcher {
   long next(const TaskReport& r);  // records r; the next task for r.rank, or -1: stop
   // Called (under the dispatcher's lock) for every finished task: the duration log.
   std::function<void(const CampaignTask&, double seconds, int rank)> on_done;
-  // "tasks 12/48 (6 before), 2 running, 0 failed, elapsed 35 s, ETA 80 s (rank 0: 5, rank 1: 7)".
+  // "tasks 12/48 (6 before), 2 running, 0 failed, elapsed 35 s, ETA 80 s (rank 0: 5, rank 1: 7)"; with faulted tasks
+  // in this run "..., 0 failed, 1 faulted, ...".
   // The ETA: the estimates of the tasks not finished, scaled by measured / estimated of the tasks finished in
   // this run, spread over the workers, and no less than the longest remainder of a running task.
   std::string progress_line() const;
@@ -182,7 +190,7 @@ class TaskDispatcher {
   std::map<long, std::chrono::steady_clock::time_point> running_;
   std::vector<size_t> per_rank_;
   int workers_;
-  size_t before_, total_, granted_ = 0, finished_ = 0, failed_ = 0;
+  size_t before_, total_, granted_ = 0, finished_ = 0, failed_ = 0, faulted_ = 0;
   long max_tasks_;
   bool stop_ = false;
   double measured_s_ = 0, measured_est_ = 0;
@@ -207,11 +215,13 @@ struct CampaignRunOptions {
   bool progress = true;   // rank 0: a progress line with the ETA on stderr at most every progress_s, at least every quiet_s
   double progress_s = 10, quiet_s = 60;
   bool report = true;     // print the settings applied to the states (one rank of several)
+  bool retry_faulted = false;  // compute the faulted tasks again (after a fix); else they count as done
   const CampaignTransport* transport = nullptr;  // required when size > 1
 };
 struct CampaignRunStats {
   size_t total = 0;       // tasks of the campaign
   size_t skipped = 0;     // already done when the run started (complete result file)
+  size_t faulted = 0;     // of this process's computed tasks, those that faulted (recorded, not repeated)
   size_t computed = 0;    // by this process
   size_t remaining = 0;   // rank 0: left undone at the end (max_tasks, a failure, a signal)
   double busy_s = 0;      // this process's workers, summed
@@ -237,7 +247,10 @@ CampaignRunStats run_campaign(const Campaign& c, const CampaignRunOptions& o);
 // Reads every task file and writes output/tables/<state>__<study>.csv/.h5 (one row per direction; in the deviatoric
 // plane the columns of a deviatoric envelope.csv, probes/decomposition.hpp parallel_table()).
 // Returns the number of tables; throws InputError when a task file is missing or incomplete.
-// Also writes output/tables/campaign_summary.csv/.json/.h5 (campaign_summary()).
+// Also writes output/tables/campaign_summary.csv/.json/.h5 (campaign_summary()), and, when any task faulted,
+// output/tables/faulted_tasks.csv/.json/.h5 (faulted_tasks(): key, step, grain, diagnosis).
+// A faulted task's row has NaN for what its probe did not measure and faulted_<tag> = 1; fits and flow directions
+// leave it out.
 size_t gather_campaign(const Campaign& c);
 ResultsTable campaign_table(const Campaign& c, size_t state, size_t study);
 // One row per state x study x strain component: the truncated-cosine fit of the component's magnitude over the
@@ -248,5 +261,8 @@ ResultsTable campaign_table(const Campaign& c, size_t state, size_t study);
 // pure_crushing_probed (pure_probed),
 // each where the campaign has its models; state and study are indices, their names in the attributes.
 ResultsTable campaign_summary(const Campaign& c);
+// The faulted tasks of the campaign (every task file read; missing ones skipped): state, study, direction index,
+// model code (the TaskModel value), fault step and grain (-1: none) and the key and diagnosis as text. Empty: none.
+ResultsTable faulted_tasks(const Campaign& c);
 
 }  // namespace cp

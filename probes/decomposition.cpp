@@ -11,7 +11,8 @@ ProbeColumns ProbeColumns::of(const ProbeResult& r) {
 }
 
 bool has_energy_ledger(const std::vector<ProbeColumns>& rows) {
-  return !rows.empty() && std::all_of(rows.begin(), rows.end(), [](const ProbeColumns& p) { return p.has_energy; });
+  return std::any_of(rows.begin(), rows.end(), [](const ProbeColumns& p) { return p.has_energy; }) &&
+         std::all_of(rows.begin(), rows.end(), [](const ProbeColumns& p) { return p.has_energy || p.faulted; });
 }
 
 void add_model_columns(ResultsTable& t, const std::string& tag, const std::vector<ProbeColumns>& rows) {
@@ -30,6 +31,8 @@ void add_model_columns(ResultsTable& t, const std::string& tag, const std::vecto
   col("equilibrated_" + tag, [](const ProbeColumns& p) { return p.equilibrated; });
   col("overshoot_" + tag, [](const ProbeColumns& p) { return p.overshoot; });
   col("steps_" + tag, [](const ProbeColumns& p) { return p.steps; });
+  if (std::any_of(rows.begin(), rows.end(), [](const ProbeColumns& p) { return p.faulted; }))
+    col("faulted_" + tag, [](const ProbeColumns& p) { return p.faulted ? 1.0 : 0.0; });
   if (!has_energy_ledger(rows)) return;
   col("work_" + tag, [](const ProbeColumns& p) { return p.energy.work; });
   col("d_elastic_" + tag, [](const ProbeColumns& p) { return p.energy.d_elastic; });

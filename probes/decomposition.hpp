@@ -18,15 +18,17 @@ struct ProbeColumns {
   double events = 0, mass_lost = 0, equilibrated = 0, overshoot = 0, steps = 0;
   bool has_energy = false;  // the probe's energy ledger (ProbeSpec::energy_ledger)
   EnergyBalance energy{};
+  bool faulted = false;     // a campaign task that stopped with a RunFault: NaN where it measured nothing
   static ProbeColumns of(const ProbeResult& r);
 };
 
 // de_x_<tag>, de_y_<tag>, de_z_<tag>, de_r_<tag>, alpha_de_<tag>_deg, events_<tag>, mass_lost_<tag>,
-// equilibrated_<tag>, overshoot_<tag>, steps_<tag>: one row per direction; when every row has its energy ledger
+// equilibrated_<tag>, overshoot_<tag>, steps_<tag>, and faulted_<tag> when a row faulted: one row per direction;
+// when every row that did not fault has its energy ledger
 // also work_<tag>, d_elastic_<tag>, d_kinetic_<tag>, friction_<tag>, damping_<tag>, crushing_<tag>,
 // tangential_history_<tag>, dissipated_<tag>, efficiency_<tag>, closure_<tag> (solver/energy.hpp).
 void add_model_columns(ResultsTable& t, const std::string& tag, const std::vector<ProbeColumns>& rows);
-// Every row has its energy ledger (and there is a row).
+// Every row that did not fault has its energy ledger (and there is one).
 bool has_energy_ledger(const std::vector<ProbeColumns>& rows);
 // de_r_<name>, de_z_<name>: the Rendulic components of a - b, one row per direction.
 void add_difference_columns(ResultsTable& t, const std::string& name, const std::vector<std::array<double, 3>>& a,

@@ -190,8 +190,12 @@ ResultsTable summary_rows(const std::vector<double>& a, const std::vector<Summar
   std::vector<double> A, sA, a0, sa0, B, sB, flow, sflow, used, kind, vol_ratio;
   for (const SummaryComponent& c : comps) {
     // (r, z) of the Rendulic plane, or (d1, d2) of the deviatoric plane with the volumetric parts
-    std::vector<double> mag, r, z, vol;
-    for (const auto& v : c.de) {
+    std::vector<double> mag, r, z, vol, at;
+    for (size_t k = 0; k < c.de.size(); ++k) {
+      const auto& v = c.de[k];
+      // A campaign's faulted probe has no strain (NaN): the fits and flows are those of the others.
+      if (!std::isfinite(v[0]) || !std::isfinite(v[1]) || !std::isfinite(v[2])) continue;
+      at.push_back(a[k]);
       if (deviatoric) {
         const Deviatoric e = Deviatoric::of(v);
         r.push_back(e.d1), z.push_back(e.d2), mag.push_back(e.norm()), vol.push_back(e.vol);
@@ -200,7 +204,7 @@ ResultsTable summary_rows(const std::vector<double>& a, const std::vector<Summar
         r.push_back(e.r), z.push_back(e.z), mag.push_back(e.norm());
       }
     }
-    const CosineFit f = fit_truncated_cosine(a, mag);
+    const CosineFit f = fit_truncated_cosine(at, mag);
     const FlowDirection fd = flow_direction(r, z);
     if (deviatoric) {  // over the probes flow_direction used (its default threshold, 10 % of the largest)
       const double mx = mag.empty() ? 0.0 : *std::max_element(mag.begin(), mag.end());

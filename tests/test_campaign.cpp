@@ -370,6 +370,99 @@ TEST(Campaign, ResumesBitIdenticallyWithoutRecomputing) {
   fs::remove_all(fs::path(part.source).parent_path());
 }
 
+// Issue 11: a probe that stops with a diagnosed fault (here a wall stress limit the compression probe passes, as
+// the Table-4 probe C075/base/a02/ref passed the overlap limit) is a recorded result, not the end of the campaign:
+// the other tasks run, the faulted ones are not repeated by a rerun unless asked, and the tables show them as NaN
+// rows with faulted_<tag> = 1, listed in tables/faulted_tasks.csv, left out of the fits.
+TEST(Campaign, FaultedTaskIsRecordedAndTheCampaignGoesOn) {
+  Campaign c = load_campaign(make_campaign("fault", R"(["reference", "noncrushable", "elastic"])"));
+  // The state at 1 MPa; probes of magnitude 0.5 sigma_1: a00 (90 deg, compression) takes sigma_z to 1.5 MPa,
+  // a01 (270 deg) lowers it. The limit sits between.
+  c.open_state = [](const std::string& ckpt, bool) {
+    Simulation s;
+    read_checkpoint(s, ckpt);
+    s.init();
+    s.guard.max_stress = 1.3e6;
+    return s;
+  };
+  CampaignRunOptions o;
+  o.threads = 2;
+  o.progress = false;
+  const CampaignRunStats a = run_campaign(c, o);
+  EXPECT_EQ(a.computed, 6u);
+  EXPECT_EQ(a.faulted, 3u);
+  EXPECT_EQ(a.remaining, 0u);
+  for (const CampaignTask& t : c.tasks()) {
+    const auto r = read_task_result(c.result_path(t), t.key);
+    ASSERT_TRUE(r) << t.key;
+    EXPECT_EQ(r->faulted(), t.direction == 0) << t.key;
+    if (t.direction != 0) continue;
+    EXPECT_NE(r->diagnosis.find("stress"), std::string::npos) << r->diagnosis;
+    EXPECT_GT(r->get("fault_step"), 0.0);
+    EXPECT_TRUE(std::isnan(r->get("de_z")));  // the probe did not finish: no strain
+    EXPECT_EQ(r->get("alpha_deg"), 90.0);     // what the task knew before the probe is kept
+  }
+  const auto first = result_files(c);
+  // Not repeated (the same inputs fault the same way), unless asked; then the same bytes again.
+  EXPECT_EQ(run_campaign(c, o).computed, 0u);
+  o.retry_faulted = true;
+  o.threads = 1;
+  const CampaignRunStats b = run_campaign(c, o);
+  EXPECT_EQ(b.computed, 3u);
+  EXPECT_EQ(b.faulted, 3u);
+  EXPECT_EQ(result_files(c), first);
+  // A torn faulted file (diagnosis lost) is incomplete, as any torn result.
+  const CampaignTask t0 = c.tasks()[0];
+  std::string txt = slurp(c.result_path(t0));
+  const size_t at = txt.find("diagnosis,");
+  ASSERT_NE(at, std::string::npos);
+  std::ofstream(c.result_path(t0), std::ios::binary) << txt.substr(0, at) + txt.substr(txt.find('\n', at) + 1);
+  EXPECT_FALSE(read_task_result(c.result_path(t0), t0.key));
+  std::ofstream(c.result_path(t0), std::ios::binary) << txt;
+
+  ASSERT_EQ(gather_campaign(c), 1u);
+  const ResultsTable tab = campaign_table(c, 0, 0);
+  auto col = [&](const ResultsTable& t, const std::string& n) {
+    for (size_t k = 0; k < t.names.size(); ++k)
+      if (t.names[k] == n) return t.cols[k];
+    ADD_FAILURE() << "no column " << n;
+    return std::vector<double>(2, 0.0);
+  };
+  for (const char* tag : {"ref", "ep", "e"}) {
+    EXPECT_EQ(col(tab, std::string("faulted_") + tag), (std::vector<double>{1, 0})) << tag;
+    EXPECT_TRUE(std::isnan(col(tab, std::string("de_z_") + tag)[0])) << tag;
+    EXPECT_TRUE(std::isfinite(col(tab, std::string("de_z_") + tag)[1])) << tag;
+  }
+  EXPECT_EQ(col(tab, "alpha_sigma_deg"), (std::vector<double>{90, 270}));
+  const ResultsTable f = faulted_tasks(c);
+  ASSERT_EQ(f.rows(), 3u);
+  EXPECT_EQ(col(f, "direction"), (std::vector<double>{0, 0, 0}));
+  EXPECT_EQ(col(f, "model"), (std::vector<double>{0, 1, 2}));
+  EXPECT_TRUE(fs::exists(c.output + "/tables/faulted_tasks.csv"));
+  for (const std::string& n : f.names) EXPECT_TRUE(find_column(n)) << n << " is not in the column dictionary";
+  // The summary's fits and flows use the finite rows only: the elastic flow is the 270-deg probe's direction.
+  const ResultsTable sum = campaign_summary(c);
+  const auto comp = col(sum, "component"), used = col(sum, "flow_probes_used"), flow = col(sum, "flow_direction_deg");
+  for (size_t i = 0; i < comp.size(); ++i) {
+    EXPECT_TRUE(std::isfinite(flow[i]) || used[i] == 0) << "component " << comp[i];
+    EXPECT_LE(used[i], 1.0) << "component " << comp[i];
+  }
+  for (size_t i = 0; i < comp.size(); ++i)
+    if (comp[i] == 1) {
+      EXPECT_EQ(used[i], 1.0);
+      EXPECT_NEAR(flow[i], Rendulic::of({col(tab, "de_x_e")[1], col(tab, "de_y_e")[1], col(tab, "de_z_e")[1]}).angle_deg(), 1e-9);
+    }
+  // Retried after a fix (the limit lifted): the tasks compute, and the faulted table goes away at the next gather.
+  c.open_state = nullptr;
+  const CampaignRunStats d = run_campaign(c, o);
+  EXPECT_EQ(d.computed, 3u);
+  EXPECT_EQ(d.faulted, 0u);
+  ASSERT_EQ(gather_campaign(c), 1u);
+  EXPECT_FALSE(fs::exists(c.output + "/tables/faulted_tasks.csv"));
+  EXPECT_TRUE(std::isfinite(col(campaign_table(c, 0, 0), "de_z_ref")[0]));
+  fs::remove_all(fs::path(c.source).parent_path());
+}
+
 // Every campaign file shipped in probes/campaigns/ parses and expands (a typo there would fail only hours in).
 TEST(Campaign, ShippedCampaignFilesParse) {
   size_t n = 0;
@@ -514,6 +607,17 @@ TEST(CampaignSchedule, DispatcherHandsOutDynamicallyOrStatically) {
     EXPECT_EQ(d.next(r), -1);
     EXPECT_TRUE(d.stopped());
     EXPECT_NE(d.progress_line().find("tasks 4/6 (3 done before), 0 running, 1 failed"), std::string::npos) << d.progress_line();
+  }
+  {  // a faulted task is done (its result is on disk) and counted apart: the dispatcher goes on
+    TaskDispatcher d(tasks, order, est, Schedule::Dynamic, 1, 1, 0, -1);
+    EXPECT_EQ(ask(d, 0), 1);
+    TaskReport r;
+    r.task = 1;
+    r.faulted = true;
+    EXPECT_EQ(d.next(r), 3);
+    EXPECT_FALSE(d.stopped());
+    EXPECT_NE(d.progress_line().find("tasks 1/6 (0 done before), 1 running, 0 failed, 1 faulted, elapsed"), std::string::npos)
+        << d.progress_line();
   }
   {
     TaskDispatcher d(tasks, order, est, Schedule::Dynamic, 1, 1, 0, -1);

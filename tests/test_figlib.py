@@ -36,3 +36,23 @@ assert rows == [54, 88], rows
 short = np.concatenate([np.linspace(1.0, 30.9, 60), np.linspace(30.9, 30.4, 10)])
 assert plot_oedometer.point_rows(short, [31.5, 50.0]) == [], plot_oedometer.point_rows(short, [31.5, 50.0])
 print("ok: oedometric points marked at the end of their holds, none on a path that stopped short")
+
+# A campaign table with a faulted probe (faulted_ref = 1, NaN strains): draw_envelopes names it in the legend by its
+# stress direction, does not count it among the drawn flagged probes, and draws the rest.
+import matplotlib
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt
+names = ["alpha_sigma_deg", "de_r_ref", "de_z_ref", "equilibrated_ref", "overshoot_ref", "faulted_ref", "de_r_e", "de_z_e"]
+d = np.zeros(3, dtype=[(n, float) for n in names])
+d["alpha_sigma_deg"] = [0, 120, 240]
+d["de_r_ref"], d["de_z_ref"] = [1e-4, np.nan, -1e-4], [0, np.nan, 2e-4]
+d["de_r_e"], d["de_z_e"] = [1e-4, 5e-5, -1e-4], [0, 1e-4, 2e-4]
+d["equilibrated_ref"] = [1, 0, 0]
+d["faulted_ref"] = [0, 1, 0]
+assert list(figlib.faulted_rows(d)) == [False, True, False]
+fig, ax = plt.subplots()
+figlib.draw_envelopes(ax, d, legend=False)
+labels = [l.get_label() for l in ax.get_lines()]
+assert "faulted probe (1): alpha = 120 deg" in labels, labels
+assert "flagged probe (1)" in labels, labels  # the 240-deg probe, not equilibrated; the faulted one is not drawn
+print("ok: a faulted probe is named in the legend, the flagged ones drawn")

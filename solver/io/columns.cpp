@@ -37,6 +37,9 @@ const std::vector<ColumnInfo>& column_dictionary() {
       {"equilibrated_<m>", "1", true, "1 if the probe ended in equilibrium (stress error and unbalanced force within tolerance)"},
       {"overshoot_<m>", "1", true, "1 if the probe's stress passed its target by more than the stop band"},
       {"steps_<m>", "1", true, "time steps the probe took"},
+      {"faulted_<m>", "1", true, "1 if the campaign task of model <m> stopped with a diagnosed fault (tables/faulted_tasks.csv): its "
+                                "row is NaN where the probe measured nothing (-1 in events, steps, overshoot) and the fits leave it "
+                                "out (only in tables with one)"},
       // the energy ledger of the probes (probe.energy_ledger; solver/energy.hpp), per model <m>
       {"work_<m>", "J", false, "boundary work of the probe: the walls' normal forces times their inward moves, summed per step"},
       {"d_elastic_<m>", "J", false, "change of the elastic energy stored in the contacts (Hertz 2/5 F_n U + tangential spring |F_t|^2/(2 k_t))"},
@@ -112,7 +115,14 @@ const std::vector<ColumnInfo>& column_dictionary() {
       {"limit_force", "N", false, "the grain's limit force at that contact (paper eqs 1, 6-7)"},
       {"mass_lost", "kg", false, "solid mass removed by the split (the mother's mass minus its fragments')"},
       {"order", "1", true, "breakage order within its probe (1 = first)"},
-      {"model", "1", true, "probe model: 0 reference, 1 non-crushable, 2 elastic"},
+      {"model", "1", true, "probe model: 0 reference, 1 non-crushable, 2 elastic (campaigns: 3 load-unload reference, 4 load-unload "
+                           "non-crushable, 5 pure crushing, 6 pure crushing at sigma + ds)"},
+      // a campaign's tables/faulted_tasks.csv (probes/campaign.hpp faulted_tasks())
+      {"key", "-", false, "campaign task key <state>/<study>/a<NN>|t<NN>/<model tag>", true},
+      {"direction", "1", true, "campaign task: index of the probe direction (0 = first_deg)"},
+      {"fault_step", "1", true, "time step at which the probe's fault was diagnosed (from the run's start)"},
+      {"fault_grain", "1", true, "grain the diagnosis names (-1: none)"},
+      {"diagnosis", "-", false, "the fault's one-line diagnosis (solver/guards.hpp)", true},
       {"d", "-", false, "proximity: proportional increase of all contact forces that breaks the grain, 1/max_c(F_c/F_lim,c) - 1 "
                         "(gsd tables: the sieve size in m, stated in their own metadata)"},
       {"ratio", "-", false, "max over the grain's contacts of F_c / F_lim,c (paper eqs 1, 5-7)"},
