@@ -890,8 +890,9 @@ int run_bench(const std::string& preset, double pressure, uint64_t steps, const 
     const State m = s.measure();
     const double ps = double(s.p.size()) * steps / el;
     if (first == 0) first = ps;
-    fmt::print("threads {}: {:.3e} particle-steps/s, {:.3e} contact-steps/s, {:.1f} us/step, {} rebuilds, speed-up {:.2f}, {} kernel{}\n",
-               nt, ps, double(m.contacts) * steps / el, 1e6 * el / steps, s.rebuilds() - rb0, ps / first,
+    fmt::print("threads {}: {:.3e} particle-steps/s, {:.3e} contact-steps/s, {:.1f} us/step, {} rebuilds, {} listed pairs for {} "
+               "contacts, speed-up {:.2f}, {} kernel{}\n",
+               nt, ps, double(m.contacts) * steps / el, 1e6 * el / steps, s.rebuilds() - rb0, s.neighbour_pairs(), m.contacts, ps / first,
                to_string(s.kernel_isa()),
                cm ? fmt::format(", {} breakages, sz {:.2f} MPa", cm->total_events(), 1e-6 * s.wall_stress(2)) : "");
     if (profile) {  // the same steps again, timed by phase

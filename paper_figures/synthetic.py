@@ -288,7 +288,10 @@ def write_campaign_outputs(out):
             states.append((name, eta, p[stop - 1], eta * p[stop - 1], ig[stop - 1], n[stop - 1]))
     st = {"state_name": [x[0] for x in states], "eta_path": [x[1] for x in states], "q_over_p": [x[1] for x in states],
           "grading_index": [x[4] for x in states], "p": [x[2] for x in states], "q": [x[3] for x in states],
-          "dsigma": [0.01 * x[2] * (1 + 2 * x[1] / 3) for x in states], "particles": [x[5] for x in states]}
+          "dsigma": [0.01 * x[2] * (1 + 2 * x[1] / 3) for x in states], "particles": [x[5] for x in states],
+          "events": [(x[5] - 10397) // 13 for x in states], "porosity_mc": [0.3 - 0.1 * (x[4] - 0.72) for x in states],
+          "particles_gen1": [10397 - (x[5] - 10397) // 13 for x in states],
+          "particles_gen2": [14 * ((x[5] - 10397) // 13) for x in states], "particles_gen3": [0 for x in states]}
     write_table(os.path.join(out, "camp", "tables", "states.csv"), {"campaign": "synthetic"}, st)
     summ = {"state": [], "study": [], "component": [], "fit_A": [], "fit_B": [], "flow_direction_deg": [], "flow_scatter_deg": [],
             "flow_probes_used": []}

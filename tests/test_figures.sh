@@ -44,6 +44,10 @@ cmp -s "$T/dev.txt" "$T/dev2.txt" || fail "plot_deviatoric.py without a summary:
 "$PY" "$FIG/plot_gsd.py" "$T/mid/gsd_start.csv" "$T/mid/gsd_A.csv" "$T/mid/gsd_B.csv" "$T/gsd.png" --retained; png "$T/gsd.png"
 "$PY" "$FIG/plot_radial.py" "$T/camp" "$T/radial.png"; png "$T/radial.png"
 "$PY" "$FIG/plot_flow_summary.py" "$T/camp" "$T/flow22.png"; png "$T/flow22.png"
+# Table 4: the synthetic states A0, B0, A075 matched to the paper's rows by name, the paper's numbers beside them
+"$PY" "$FIG/table4.py" "$T/camp" "$T/table4.csv" > "$T/table4.md"
+[ "$(grep -c '^| A0 \|^| B0 \|^| A075 ' "$T/table4.md")" = 3 ] && grep -q '^A075,0.75,0.75,0.75,' "$T/table4.csv" \
+  && grep -q '^B0,0,.*,52183,' "$T/table4.csv" || fail "table4.py: $(cat "$T/table4.md" "$T/table4.csv")"
 [ "$(grep -c ',plastic crushing,' "$T/flow22.csv")" = 1 ] || fail "plot_flow_summary.py: components without probes must not be drawn"
 "$PY" "$FIG/plot_methods.py" "$T/env/envelope.csv" "$T/camp/tables/A__base.csv" "$T/methods"
 png "$T/methods/fig08_load_unload.png"; png "$T/methods/fig09_pure_crushing.png"
