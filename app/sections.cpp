@@ -235,6 +235,9 @@ Section<ProbeSpec> probe() {
       {"check_interval", "steps", ge(1), "steps between equilibrium checks", field(&ProbeSpec::check_interval)},
       {"energy_ledger", "", any(), "energy balance of every probe (boundary work, stored, kinetic, sliding, damping, crushing, "
        "closure: solver/energy.hpp); observes only, the probes are bit-identical either way", field(&ProbeSpec::energy_ledger)},
+      {"avalanche_fraction", "-", between(0.0, 1.0), "> 0: a probe's hold stops (not equilibrated) once its crushing events exceed "
+       "this fraction of the grains (a crushing runaway, cut short; the tables flag > 1 % either way); 0: off",
+       field(&ProbeSpec::avalanche_fraction)},
   };
   // A relative probe of |ds| >= the stress it is a fraction of would pull an unloading probe into tension.
   s.check = [](ProbeSpec& p, Document& d, const std::string& path) {

@@ -64,6 +64,7 @@ void drive_stress_path(Simulation& sim, const ProbeSpec& spec, const std::array<
   ramp.min_steps = ramp.max_steps = spec.ramp_steps;
   ramp.check_interval = std::max<uint64_t>(1, spec.check_interval / 5);
   const uint64_t ev0 = sim.hook ? sim.hook->event_count() : 0;
+  const size_t n0 = sim.p.size();
   using clock = std::chrono::steady_clock;
   auto last_beat = clock::now();
   auto track = [&](const Simulation& s, const State& m) {
@@ -95,9 +96,15 @@ void drive_stress_path(Simulation& sim, const ProbeSpec& spec, const std::array<
   };
   prev = strain_now();
   uint64_t held = 0;
+  // The avalanche limit in events (spec.avalanche_fraction of the grains at the probe's start).
+  const double max_events = spec.avalanche_fraction > 0 && sim.hook ? spec.avalanche_fraction * (double)n0 : -1;
   while (held < spec.max_hold_steps) {
     sim.run_stage(hold, track);
     held += spec.check_interval;
+    if (max_events >= 0 && (double)(sim.hook->event_count() - ev0) > max_events) {
+      r.avalanche_stopped = true;
+      break;
+    }
     const State m = sim.measure();
     const auto e = strain_now();
     double err = 0, de = 0, enorm = 0;

@@ -38,6 +38,11 @@ struct ProbeSpec {
   // The energy ledger of the probe (solver/energy.hpp): boundary work, stored and kinetic energy, dissipation by
   // sliding, damping and crushing, closure. It only observes (bit-identical either way).
   bool energy_ledger = false;
+  // > 0: the hold stops (not equilibrated, avalanche) once the probe's crushing events exceed this fraction of the
+  // grains at its start: a crushing runaway, flagged in the tables either way (1 % of the grains: the tables'
+  // avalanche flag, probes/decomposition.cpp), cut short instead of running to max_hold_steps. 0: off. A probe
+  // that stays below it is bit-identical with any value.
+  double avalanche_fraction = 0;
   FrameSpec frames;
   std::string frames_dir;
 };
@@ -58,6 +63,7 @@ struct ProbeResult {
   uint64_t sliding_contacts_max = 0;
   bool equilibrated = false;
   bool overshoot = false;           // servo lost control: |error| > 50 % of |ds| after the ramp started
+  bool avalanche_stopped = false;   // the hold stopped at spec.avalanche_fraction (not equilibrated)
   double max_stress_error = 0;      // relative to |ds|
   std::vector<std::array<double, 5>> history;  // (time, sx, sy, sz, events so far) for Fig. 13-type plots
   std::vector<uint64_t> crushed_ids;  // mother ids of the grains that broke during the probe, in order

@@ -127,6 +127,7 @@ void save_probe(const std::string& path, const ProbeResult& r) {
     for (const EnergyField& f : kEnergyFields) s += " " + num(r.energy.*f.value);
     s += fmt::format(" {}\n", r.energy.steps);
   }
+  if (r.avalanche_stopped) s += "avalanche_stopped\n";  // probe.avalanche_fraction cut the hold (else absent)
   s += "end\n";
   io::write_text_atomic(path, s, "probe record");
 }
@@ -172,6 +173,10 @@ bool load_probe(const std::string& path, ProbeResult& out) {
     r.has_energy = true;
     for (const EnergyField& f : kEnergyFields) e.*f.value = rd.d();
     e.steps = rd.u();
+    w = rd.word();
+  }
+  if (w == "avalanche_stopped") {
+    r.avalanche_stopped = true;
     w = rd.word();
   }
   if (w != "end") throw InputError(path + ": probe record: expected 'end', found '" + w + "'");

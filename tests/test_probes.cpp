@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include "probes/envelope.hpp"
+#include "probes/probe_store.hpp"
 #include "tests/test_util.hpp"
 
 using namespace cp;
@@ -82,4 +83,37 @@ TEST(Fits, TruncatedCosineRecoversParameters) {
   const FlowDirection fd = flow_direction({std::cos(1.8), 2 * std::cos(1.8)}, {std::sin(1.8), 2 * std::sin(1.8)});
   EXPECT_NEAR(fd.mean_deg, 1.8 * 180 / kPi, 1e-9);
   EXPECT_NEAR(fd.scatter_deg, 0.0, 1e-6);
+}
+
+// probe.avalanche_fraction (issue 11: the Table-4 probes at the C states run 64000 steps of a crushing runaway):
+// the hold stops once the probe's breakages exceed the fraction of the grains, not equilibrated and marked; a limit
+// the probe stays below changes nothing (bit-identical); the mark survives the probe record.
+TEST(Probe, AvalancheFractionCutsACrushingRunawayShort) {
+  const Simulation s = cp::testing::confined_specimen(300, 1e6, 7);
+  const CrushModel crush(cp::testing::test_crush_params(5e8));
+  ProbeSpec p = spec(90, 0.5);
+  const ProbeResult off = run_probe(s, p, ModelMode::Reference, &crush);
+  ASSERT_GT(off.crush_events, 1u) << "the test needs a probe that breaks more than one grain";
+  p.avalanche_fraction = 0.5;  // 150 grains: never reached
+  const ProbeResult high = run_probe(s, p, ModelMode::Reference, &crush);
+  EXPECT_FALSE(high.avalanche_stopped);
+  EXPECT_EQ(high.steps, off.steps);
+  EXPECT_EQ(high.crush_events, off.crush_events);
+  for (int a = 0; a < 3; ++a) EXPECT_EQ(high.dstrain[a], off.dstrain[a]);
+  p.avalanche_fraction = 1.0 / 300;  // more than one event stops the hold at its first check
+  const ProbeResult cut = run_probe(s, p, ModelMode::Reference, &crush);
+  EXPECT_TRUE(cut.avalanche_stopped);
+  EXPECT_FALSE(cut.equilibrated);
+  EXPECT_GT(cut.crush_events, 1u);
+  EXPECT_EQ(cut.steps, p.ramp_steps + p.check_interval);
+  EXPECT_LE(cut.steps, off.steps);
+  const std::string path = ::testing::TempDir() + "avalanche_probe.txt";
+  save_probe(path, cut);
+  ProbeResult back;
+  ASSERT_TRUE(load_probe(path, back));
+  EXPECT_TRUE(back.avalanche_stopped);
+  save_probe(path, off);
+  ASSERT_TRUE(load_probe(path, back));
+  EXPECT_FALSE(back.avalanche_stopped);
+  std::remove(path.c_str());
 }
