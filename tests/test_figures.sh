@@ -23,6 +23,10 @@ export MPLBACKEND=Agg MPLCONFIGDIR="$T/mpl"
   --paper -o "$T/oedometer.png"; png "$T/oedometer.png"
 "$PY" "$FIG/plot_oedometer.py" "$T/mid/oedometer_path.csv" --void-ratio -o "$T/oedometer_e.png"; png "$T/oedometer_e.png"
 "$PY" "$FIG/plot_campaign.py" "$T/tables" "$T/campaign.png" --cols 2 --same-scale; png "$T/campaign.png"
+# Fig. 17's grid with two of the twelve states stored (the others blank panels)
+mkdir -p "$T/t4"
+for x in csv json; do cp "$T/tables/eta0_IG1__split14.$x" "$T/t4/A0__base.$x"; cp "$T/tables/eta1_IG1__split14.$x" "$T/t4/B1__base.$x"; done
+"$PY" "$FIG/plot_campaign.py" "$T/t4" "$T/fig17.png" --table4; png "$T/fig17.png"
 
 "$PY" "$FIG/plot_energy.py" "$T/env/envelope.csv" "$T/energy.png"; png "$T/energy.png"
 # Deviatoric-plane envelope: the flows the script prints are the summary's, and the same when it computes them itself
