@@ -1,4 +1,5 @@
-// `crushprobe campaign FILE.toml [--threads N] [--max-tasks K] [--no-gather] [--schedule dynamic|static]`, also
+// `crushprobe campaign FILE.toml [--threads N] [--max-tasks K] [--no-gather] [--schedule dynamic|static]
+// [--retry-faulted] [--gather-only]`, also
 // under `mpirun -np R crushprobe campaign FILE.toml --threads N`: rank 0 hands out the unfinished tasks, longest
 // first, to the N worker threads of every rank as they ask (probes/campaign.hpp TaskDispatcher); finished tasks
 // (complete result files) are skipped, so a stopped campaign resumes by running the same command. Rank 0
@@ -13,6 +14,7 @@
 #include <fmt/core.h>
 
 #include <chrono>
+#include <filesystem>
 #include <thread>
 
 #include "app/campaign_file.hpp"
@@ -62,6 +64,30 @@ void wait_gently(MPI_Request& req) {
 #endif
 
 }  // namespace
+
+int gather_campaign_command(const std::string& file) {
+  std::vector<std::string> warnings;
+  const Campaign c = load_campaign(file, &warnings);
+  for (const std::string& w : warnings) fmt::print(stderr, "crushprobe: warning: {}\n", w);
+  bool all_states = true;
+  for (const CampaignState& s : c.states) all_states = all_states && std::filesystem::exists(s.checkpoint);
+  if (all_states) write_states_table(c);
+  std::vector<std::string> missing;
+  for (size_t s = 0; s < c.states.size(); ++s)
+    for (size_t u = 0; u < c.studies.size(); ++u)
+      if (!study_complete(c, s, u)) missing.push_back(c.states[s].name + "__" + c.studies[u].name);
+  const size_t n = gather_campaign(c, true);
+  fmt::print("wrote {} table(s){} under {}/tables{}\n", n, n ? " and their campaign_summary" : "", c.output,
+             all_states ? " (and states.csv)" : "");
+  if (!missing.empty()) {
+    std::string list;
+    for (const std::string& m : missing) list += (list.empty() ? "" : ", ") + m;
+    fmt::print("{} not complete yet: {}\n", missing.size(), list);
+  }
+  const ResultsTable f = faulted_tasks(c);
+  if (!f.names.empty()) fmt::print("{} task(s) faulted: {}/tables/faulted_tasks.csv\n", f.rows(), c.output);
+  return 0;
+}
 
 int run_campaign_command(const std::string& file, int threads, long max_tasks, bool gather, const std::string& schedule, bool retry_faulted) {
   int rank = 0, size = 1;

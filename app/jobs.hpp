@@ -43,6 +43,9 @@ int run_calibrate(const JobConfig& c);
 // schedule: "dynamic" (longest first, to whichever worker asks) or "static" (task k on rank k mod ranks).
 int run_campaign_command(const std::string& file, int threads, long max_tasks, bool gather, const std::string& schedule = "dynamic",
                          bool retry_faulted = false);
+// crushprobe campaign FILE --gather-only: no preparation, no task; the tables of the complete states x studies, their
+// summary and (when every state's checkpoint exists) the states table. Exit 2 on a bad file.
+int gather_campaign_command(const std::string& file);
 // gsd_dir (not empty): each checkpoint's grading as gsd_dir/gsd_<checkpoint stem> (probes/paths.hpp write_gsd), e.g. for
 // states written before the paths wrote their gradings.
 int run_table2(const std::vector<std::string>& checkpoints, const std::string& gsd_dir = "");

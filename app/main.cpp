@@ -110,7 +110,9 @@ int main(int argc, char** argv) {
   auto* camp_thr = camp->add_option("--threads", camp_threads, "OpenMP threads per rank (>= 1; default: the campaign file's)");
   auto* camp_max = camp->add_option("--max-tasks", max_tasks, "stop after computing this many tasks (all ranks together); rerun to resume");
   camp->add_flag("--no-gather", no_gather, "do not build the tables at the end");
-  bool retry_faulted = false;
+  bool retry_faulted = false, gather_only = false;
+  camp->add_flag("--gather-only", gather_only,
+                 "compute nothing: the tables of the states whose tasks are all done and their summary (while the rest runs)");
   camp->add_flag("--retry-faulted", retry_faulted,
                  "compute the faulted tasks again (a probe stopped by a diagnosed fault is recorded and not repeated otherwise)");
   std::string schedule = "dynamic";
@@ -156,7 +158,8 @@ int main(int argc, char** argv) {
       require(!camp_thr->count() || camp_threads >= 1, "--threads", fmt::format("must be >= 1 (got {})", camp_threads));
       require(!camp_thr->count() || camp_threads <= kMaxThreads, "--threads", fmt::format("must be at most {} (got {})", kMaxThreads, camp_threads));
       require(!camp_max->count() || max_tasks >= 0, "--max-tasks", fmt::format("must be >= 0 (got {})", max_tasks));
-      return cp::run_campaign_command(campfile, camp_threads, max_tasks, !no_gather, schedule, retry_faulted);
+      return gather_only ? cp::gather_campaign_command(campfile)
+                         : cp::run_campaign_command(campfile, camp_threads, max_tasks, !no_gather, schedule, retry_faulted);
     }
     if (calib->parsed()) {
       const cp::JobConfig c = cp::load_job_file(cfile);

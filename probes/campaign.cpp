@@ -971,12 +971,19 @@ ResultsTable campaign_table(const Campaign& c, size_t state, size_t study) {
   return tab;
 }
 
-ResultsTable campaign_summary(const Campaign& c) {
+bool study_complete(const Campaign& c, size_t state, size_t study) {
+  for (const CampaignTask& t : c.tasks())
+    if (t.state == state && t.study == study && !read_task_result(c.result_path(t), t.key)) return false;
+  return true;
+}
+
+ResultsTable campaign_summary(const Campaign& c, bool complete_only) {
   using TM = TaskModel;
   auto has = [&](TaskModel m) { return has_model(c, m); };
   ResultsTable sum;
   for (size_t s = 0; s < c.states.size(); ++s)
     for (size_t u = 0; u < c.studies.size(); ++u) {
+      if (complete_only && !study_complete(c, s, u)) continue;
       const auto res = study_results(c, s, u);
       auto vec = [&](TaskModel m, const std::string& pre) {
         std::vector<std::array<double, 3>> v;
@@ -1055,15 +1062,19 @@ ResultsTable faulted_tasks(const Campaign& c) {
   return tab;
 }
 
-size_t gather_campaign(const Campaign& c) {
+size_t gather_campaign(const Campaign& c, bool complete_only) {
   std::error_code ec;
   fs::create_directories(c.output + "/tables", ec);
   size_t n = 0;
   for (size_t s = 0; s < c.states.size(); ++s)
-    for (size_t u = 0; u < c.studies.size(); ++u, ++n)
+    for (size_t u = 0; u < c.studies.size(); ++u) {
+      if (complete_only && !study_complete(c, s, u)) continue;
       campaign_table(c, s, u).write(c.output + "/tables/" + c.states[s].name + "__" + c.studies[u].name);
+      ++n;
+    }
+  if (n == 0) return 0;  // complete_only with nothing complete: no summary of nothing
   // No "__" in the name: it cannot be the table of a state and study.
-  campaign_summary(c).write(c.output + "/tables/campaign_summary");
+  campaign_summary(c, complete_only).write(c.output + "/tables/campaign_summary");
   const ResultsTable f = faulted_tasks(c);
   if (!f.names.empty()) {
     f.write(c.output + "/tables/faulted_tasks");

@@ -251,7 +251,11 @@ CampaignRunStats run_campaign(const Campaign& c, const CampaignRunOptions& o);
 // output/tables/faulted_tasks.csv/.json/.h5 (faulted_tasks(): key, step, grain, diagnosis).
 // A faulted task's row has NaN for what its probe did not measure and faulted_<tag> = 1; fits and flow directions
 // leave it out.
-size_t gather_campaign(const Campaign& c);
+// complete_only: the states x studies whose tasks are all done (the others skipped, not an error), and the summary
+// over them: a long campaign's finished states while the rest runs (crushprobe campaign --gather-only).
+size_t gather_campaign(const Campaign& c, bool complete_only = false);
+// Every task of state s and study u has a complete result file.
+bool study_complete(const Campaign& c, size_t state, size_t study);
 ResultsTable campaign_table(const Campaign& c, size_t state, size_t study);
 // One row per state x study x strain component: the truncated-cosine fit of the component's magnitude over the
 // directions and its plastic flow direction (probes/envelope.hpp summary_rows(), as envelope_summary.csv; in the
@@ -260,7 +264,7 @@ ResultsTable campaign_table(const Campaign& c, size_t state, size_t study);
 // (ref - ep), plastic (ref - e), plastic_crushing_load_unload (residual lu_ref - lu_ep), pure_crushing (pure),
 // pure_crushing_probed (pure_probed),
 // each where the campaign has its models; state and study are indices, their names in the attributes.
-ResultsTable campaign_summary(const Campaign& c);
+ResultsTable campaign_summary(const Campaign& c, bool complete_only = false);
 // The faulted tasks of the campaign (every task file read; missing ones skipped): state, study, direction index,
 // model code (the TaskModel value), fault step and grain (-1: none) and the key and diagnosis as text. Empty: none.
 ResultsTable faulted_tasks(const Campaign& c);

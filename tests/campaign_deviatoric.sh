@@ -6,7 +6,8 @@
 # in campaign_summary.csv the envelope summary's rows (flow_vol_ratio last); the tables describe themselves
 # (tests/check_outputs.py); plot_deviatoric.py and plot_energy.py draw the campaign table. A Rendulic campaign with the
 # ledger has the table of one without it plus the energy columns (every other column the same bytes). Rendulic-only
-# models, a Rendulic convention and an unknown plane are refused with one line naming the key, exit 2.
+# models, a Rendulic convention and an unknown plane are refused with one line naming the key, exit 2. --gather-only
+# computes nothing and gathers the complete states only.
 # About 30 s on 2 cores. Usage: campaign_deviatoric.sh CRUSHPROBE
 set -euo pipefail
 EXE="$(realpath "$1")"
@@ -120,6 +121,14 @@ keep = [on[0].index(n) for n in off[0]]
 assert [[r[k] for k in keep] for r in on] == off, "the ledger changed a column"
 print(f"Rendulic campaign: the ledger adds {len(added)} columns, the other {len(off[0])} are the same bytes")
 PY
+
+# --gather-only computes nothing: with every task done it writes the tables; with one missing it says which state.
+"$EXE" campaign "$T/dev.toml" --gather-only > "$T/g1.txt" 2>&1 || fail "--gather-only: $(cat "$T/g1.txt")"
+grep -q "^wrote 1 table(s) and their campaign_summary under .*dev_out/tables (and states.csv)$" "$T/g1.txt" || fail "--gather-only: $(cat "$T/g1.txt")"
+rm "$T/dev_out/results/S__base__t01__e.csv"
+"$EXE" campaign "$T/dev.toml" --gather-only > "$T/g2.txt" 2>&1 || fail "--gather-only, one task missing: $(cat "$T/g2.txt")"
+grep -q "^wrote 0 table(s) under" "$T/g2.txt" && grep -q "^1 not complete yet: S__base$" "$T/g2.txt" || fail "--gather-only: $(cat "$T/g2.txt")"
+[ ! -e "$T/dev_out/results/S__base__t01__e.csv" ] || fail "--gather-only computed a task"
 
 # Refusals: one line naming the file and the key, exit 2, nothing written.
 refuse() {  # refuse KEY FILE

@@ -463,6 +463,39 @@ TEST(Campaign, FaultedTaskIsRecordedAndTheCampaignGoesOn) {
   fs::remove_all(fs::path(c.source).parent_path());
 }
 
+// A long campaign's finished states while the rest runs (crushprobe campaign --gather-only): the tables of the
+// complete states and a summary over them; the full gather still refuses an incomplete campaign.
+TEST(Campaign, GathersTheCompleteStatesOnly) {
+  const std::string file = make_campaign("partial", R"(["elastic"])");
+  {  // a second state, B, on the same checkpoint
+    std::string toml = slurp(file);
+    toml.replace(toml.find("[probe]"), 7, "[[state]]\nname = \"B\"\ncheckpoint = \"A.h5\"\n[probe]");
+    std::ofstream(file) << toml;
+  }
+  const Campaign c = load_campaign(file);
+  ASSERT_EQ(c.states.size(), 2u);
+  CampaignRunOptions o;
+  o.threads = 1;
+  o.progress = false;
+  o.max_tasks = 2;  // equal estimates: canonical order, so state A's two tasks
+  EXPECT_EQ(run_campaign(c, o).computed, 2u);
+  EXPECT_TRUE(study_complete(c, 0, 0));
+  EXPECT_FALSE(study_complete(c, 1, 0));
+  EXPECT_THROW(gather_campaign(c), InputError);
+  EXPECT_EQ(gather_campaign(c, true), 1u);
+  EXPECT_TRUE(fs::exists(c.output + "/tables/A__base.csv"));
+  EXPECT_FALSE(fs::exists(c.output + "/tables/B__base.csv"));
+  const ResultsTable sum = campaign_summary(c, true);
+  ASSERT_GT(sum.rows(), 0u);
+  for (double s : sum.cols[0]) EXPECT_EQ(s, 0.0);  // state indices of the full file: A only
+  EXPECT_THROW(campaign_summary(c), InputError);
+  o.max_tasks = -1;
+  EXPECT_EQ(run_campaign(c, o).computed, 2u);
+  EXPECT_EQ(gather_campaign(c, true), 2u);
+  EXPECT_EQ(gather_campaign(c), 2u);
+  fs::remove_all(fs::path(c.source).parent_path());
+}
+
 // Every campaign file shipped in probes/campaigns/ parses and expands (a typo there would fail only hours in).
 TEST(Campaign, ShippedCampaignFilesParse) {
   size_t n = 0;
