@@ -81,6 +81,7 @@ T=table4_mid
 draw $T/fig16_radial_paths.png $T/paths $T/tables/states.csv -- plot_radial.py . fig16_radial_paths.png
 draw $T/table4.csv $T/tables/states.csv -- table4.py . table4.csv
 draw $T/fig17_envelopes.png $T/tables/A0__base.csv -- plot_campaign.py tables fig17_envelopes.png --table4
+draw $T/tables/section5_checks.csv $T/tables/campaign_summary.csv $T/tables/states.csv -- check_section5.py ..
 draw $T/fig22_flow_directions.png $T/tables/campaign_summary.csv $T/tables/states.csv -- plot_flow_summary.py . fig22_flow_directions.png
 for eta in 0 03 075 1; do
   for lvl in A B C; do

@@ -122,7 +122,10 @@ def main():
         axis.set_xlim(0, 360)
         axis.set_xticks(range(0, 361, 45))
         axis.set_xlabel(figlib.convention_label(attrs), fontsize=8)
-    fig.suptitle(f"Plastic flow analysis: {os.path.basename(os.path.dirname(os.path.abspath(a.envelope))) or a.envelope}",
+    # a campaign table (<state>__<study>.csv) is named by its state and study, an envelope.csv by its folder
+    stem = os.path.basename(a.envelope)[:-4] if a.envelope.endswith(".csv") else os.path.basename(a.envelope)
+    name = stem.replace("__", ", study ") if "__" in stem else os.path.basename(os.path.dirname(os.path.abspath(a.envelope)))
+    fig.suptitle(f"Plastic flow analysis: {name or a.envelope}",
                  fontsize=10)
     if a.loading_deg is not None:
         ax[0, 0].plot([], [], color="g", lw=0.8, label="ongoing stress path")

@@ -63,9 +63,30 @@ png "$T/split.png"
 # Table 3 from the synthetic numbers: mass lost 4e-4 and 1e-4 x events (6 at most) for delete and 57
 grep -q '^delete,0.24,' "$T/split.csv" && grep -q '^57,0.06,' "$T/split.csv" || fail "plot_split.py table: $(cat "$T/split.csv")"
 # §5 checks on the synthetic campaign: built so that the eta = 0 uncrushable peaks do not grow (equal) and all else holds
+# (checks 5 and 6: the synthetic uncrushable flows are the more deviatoric and turn with eta)
 "$PY" "$FIG/check_section5.py" "$T/camp" > "$T/s5.md"
-grep -q '^4 of 5 checks hold' "$T/s5.md" && grep -q '^| 0 | 2 uncrushable magnitude grows with I_G | .* | no |$' "$T/s5.md" \
+grep -q '^6 of 7 checks hold (0 not judged)' "$T/s5.md" && grep -q '^| 0.75 | 5 uncrushable flow more deviatoric than crushing | A075 | .* | yes |$' "$T/s5.md" \
+  && grep -q '^| 0 | 6 uncrushable flow more deviatoric as eta grows | A0, A075 | .* | yes |$' "$T/s5.md" && grep -q '^| 0 | 2 uncrushable magnitude grows with I_G | .* | no |$' "$T/s5.md" \
   || fail "check_section5.py: $(cat "$T/s5.md")"
+# A flow direction with 50 deg of scatter is not defined: A075's check 4 is not judged, check 5 not made, and its
+# uncrushable flow leaves check 6 (one state left: no row)
+cp -r "$T/camp" "$T/camp_scatter"
+/usr/bin/python3 - "$T/camp_scatter/tables/campaign_summary.csv" <<'PY'
+import sys
+p = sys.argv[1]
+lines = open(p).read().split("\n")
+head = next(i for i, l in enumerate(lines) if l.startswith("state,"))
+cols = lines[head].split(",")
+for i in range(head + 1, len(lines)):
+    f = lines[i].split(",")
+    if len(f) == len(cols) and f[cols.index("state")] == "2" and f[cols.index("component")] == "2":
+        f[cols.index("flow_scatter_deg")] = "50"
+        lines[i] = ",".join(f)
+open(p, "w").write("\n".join(lines))
+PY
+"$PY" "$FIG/check_section5.py" "$T/camp_scatter" > "$T/s5b.md"
+grep -q '^3 of 4 checks hold (1 not judged)' "$T/s5b.md" && grep -q '^| 0.75 | 4 crushing flow closer to the stress path | A075 | .*not judged | n/a |$' "$T/s5b.md" \
+  || fail "check_section5.py with an undefined direction: $(cat "$T/s5b.md")"
 echo "ok: check_section5.py"
 /usr/bin/python3 -c "from PIL import Image; import sys; m = Image.open(sys.argv[1]).text; assert 'Source' in m, m" "$T/triaxial.png" \
   || fail "provenance missing from the PNG metadata"
