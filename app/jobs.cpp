@@ -818,7 +818,7 @@ static void print_profile(const StepProfile& pr) {
 }
 
 int run_bench(const std::string& preset, double pressure, uint64_t steps, const std::string& threads,
-              const std::string& checkpoint, bool profile, bool oedometer) {
+              const std::string& checkpoint, bool profile, bool oedometer, double skin) {
   Simulation base;
   if (!checkpoint.empty()) {  // the state as it is
     try {
@@ -827,6 +827,7 @@ int run_bench(const std::string& preset, double pressure, uint64_t steps, const 
       throw InputError(std::string("--checkpoint: ") + e.what());  // name the option, as every command-line refusal
     }
     base.prm.threads = 1;
+    if (skin >= 0) base.prm.skin = skin;
     base.init();
   } else {  // the default job's specimen of that preset, confined
     JobConfig c = parse_job_file(default_config_text(), "<embedded default>");
@@ -851,8 +852,8 @@ int run_bench(const std::string& preset, double pressure, uint64_t steps, const 
   std::stringstream ss(threads);
   std::string tok;
   if (oedometer)
-    fmt::print("bench: oedometric path with crushing from {:.2f} MPa, {} grains, dt {:.3e} s, {} steps at {} /s\n",
-               pressure * 1e-6, base.p.size(), base.dt, steps, oedo_rate);
+    fmt::print("bench: oedometric path with crushing from {:.2f} MPa, {} grains, dt {:.3e} s, skin {:.3e} m, {} steps at {} /s\n",
+               pressure * 1e-6, base.p.size(), base.dt, base.skin(), steps, oedo_rate);
   else
   fmt::print("bench: {} grains at {:.2f} MPa, dt {:.3e} s, skin {:.3e} m, {} steps, servo holding all walls\n",
              base.p.size(), pressure * 1e-6, base.dt, base.skin(), steps);

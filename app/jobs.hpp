@@ -58,6 +58,6 @@ bool plot_figure(const std::string& script, const std::vector<std::string>& args
 // profile: after each timed run, the same steps again with the phase timers (StepProfile) printed.
 // oedometer: from the checkpoint, the oedometric path with crushing instead of an isotropic hold.
 int run_bench(const std::string& preset, double pressure, uint64_t steps, const std::string& threads,
-              const std::string& checkpoint, bool profile = false, bool oedometer = false);
+              const std::string& checkpoint, bool profile = false, bool oedometer = false, double skin = -1);
 
 }  // namespace cp

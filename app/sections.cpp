@@ -83,7 +83,7 @@ Section<SolverParams> solver() {
        field(&SolverParams::dt_safety)},
       {"density_scale", "-", capped(ge(1e-6), 1e12), "mass scaling factor (quasi-static speed-up; written into every output)",
        field(&SolverParams::density_scale)},
-      {"skin", "m", capped(ge(0), 0.1), "Verlet skin of the neighbour lists (0: 0.2 x the smallest radius)", field(&SolverParams::skin)},
+      {"skin", "m", capped(ge(0), 0.1), "Verlet skin of the neighbour lists (0: 0.2 x the smallest radius of the original grains, generation 0; it changes no result, only speed)", field(&SolverParams::skin)},
       {"servo_alpha", "-", gt(0), "servo relaxation factor (PFC)", field(&SolverParams::servo_alpha)},
       {"servo_max_rate", "1/s", gt(0), "cap of the servo wall speed, as a strain rate", field(&SolverParams::servo_max_rate)},
       {"sort_interval", "builds", ge(0), "spatial sort every N neighbour builds (speed only; 0 = off)",
@@ -238,6 +238,8 @@ Section<ProbeSpec> probe() {
       {"avalanche_fraction", "-", between(0.0, 1.0), "> 0: a probe's hold stops (not equilibrated) once its crushing events exceed "
        "this fraction of the grains (a crushing runaway, cut short; the tables flag > 1 % either way); 0: off",
        field(&ProbeSpec::avalanche_fraction)},
+      {"max_strain", "-", between(0.0, 1.0), "> 0: a probe's hold stops (not equilibrated) once its strain |de| exceeds this (a "
+       "state at failure flowing under the probe, cut short); 0: off", field(&ProbeSpec::max_strain)},
   };
   // A relative probe of |ds| >= the stress it is a fraction of would pull an unloading probe into tension.
   s.check = [](ProbeSpec& p, Document& d, const std::string& path) {

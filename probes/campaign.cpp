@@ -145,6 +145,7 @@ void put_probe(TaskResult& r, const std::string& pre, const ProbeResult& p) {
   v.emplace_back(pre + "steps", (double)p.steps);
   v.emplace_back(pre + "sliding_max", (double)p.sliding_contacts_max);
   if (p.avalanche_stopped) v.emplace_back(pre + "avalanche_stopped", 1.0);  // probe.avalanche_fraction (else absent)
+  if (p.strain_stopped) v.emplace_back(pre + "strain_stopped", 1.0);        // probe.max_strain (else absent)
   if (p.has_energy) {  // probe.energy_ledger; without it a task file is as before
     for (const EnergyField& f : kEnergyFields) v.emplace_back(pre + "energy_" + f.name, p.energy.*f.value);
     v.emplace_back(pre + "energy_steps", (double)p.energy.steps);

@@ -105,6 +105,13 @@ void drive_stress_path(Simulation& sim, const ProbeSpec& spec, const std::array<
       r.avalanche_stopped = true;
       break;
     }
+    if (spec.max_strain > 0) {
+      const auto e = strain_now();
+      if (std::sqrt(e[0] * e[0] + e[1] * e[1] + e[2] * e[2]) > spec.max_strain) {
+        r.strain_stopped = true;
+        break;
+      }
+    }
     const State m = sim.measure();
     const auto e = strain_now();
     double err = 0, de = 0, enorm = 0;

@@ -43,6 +43,10 @@ struct ProbeSpec {
   // avalanche flag, probes/decomposition.cpp), cut short instead of running to max_hold_steps. 0: off. A probe
   // that stays below it is bit-identical with any value.
   double avalanche_fraction = 0;
+  // > 0: the hold stops (not equilibrated, collapse) once the probe's strain |de| exceeds this: a state at failure
+  // (the Table-4 state B1, above the critical stress ratio, flowed 4 % in 64000 steps under a 1 % stress probe),
+  // cut short. 0: off. A probe that stays below it is bit-identical with any value.
+  double max_strain = 0;
   FrameSpec frames;
   std::string frames_dir;
 };
@@ -64,6 +68,7 @@ struct ProbeResult {
   bool equilibrated = false;
   bool overshoot = false;           // servo lost control: |error| > 50 % of |ds| after the ramp started
   bool avalanche_stopped = false;   // the hold stopped at spec.avalanche_fraction (not equilibrated)
+  bool strain_stopped = false;      // the hold stopped at spec.max_strain (not equilibrated)
   double max_stress_error = 0;      // relative to |ds|
   std::vector<std::array<double, 5>> history;  // (time, sx, sy, sz, events so far) for Fig. 13-type plots
   std::vector<uint64_t> crushed_ids;  // mother ids of the grains that broke during the probe, in order

@@ -128,6 +128,7 @@ void save_probe(const std::string& path, const ProbeResult& r) {
     s += fmt::format(" {}\n", r.energy.steps);
   }
   if (r.avalanche_stopped) s += "avalanche_stopped\n";  // probe.avalanche_fraction cut the hold (else absent)
+  if (r.strain_stopped) s += "strain_stopped\n";        // probe.max_strain cut the hold (else absent)
   s += "end\n";
   io::write_text_atomic(path, s, "probe record");
 }
@@ -177,6 +178,10 @@ bool load_probe(const std::string& path, ProbeResult& out) {
   }
   if (w == "avalanche_stopped") {
     r.avalanche_stopped = true;
+    w = rd.word();
+  }
+  if (w == "strain_stopped") {
+    r.strain_stopped = true;
     w = rd.word();
   }
   if (w != "end") throw InputError(path + ": probe record: expected 'end', found '" + w + "'");

@@ -194,14 +194,20 @@ void Simulation::init() {
   }
   mass_.resize(p.size());
   inertia_.resize(p.size());
-  double rmin = std::numeric_limits<double>::infinity();
+  double rmin = std::numeric_limits<double>::infinity(), rmin0 = rmin;
   for (size_t k = 0; k < p.size(); ++k) {
     const double m = grain_mass(k);
     mass_[k] = m;
     inertia_[k] = 0.4 * m * p.r[k] * p.r[k];
     rmin = std::min(rmin, p.r[k]);
+    if (k < p.gen.size() && p.gen[k] == 0) rmin0 = std::min(rmin0, p.r[k]);
   }
-  skin_ = prm.skin > 0 ? prm.skin : 0.2 * rmin;
+  // The automatic skin: a fifth of the smallest original grain's radius (generation 0), the skin of a run from the
+  // start. Fragments do not shrink it: from a crushed checkpoint a fifth of the smallest fragment (1.2 um at the
+  // Table-4 state C075) rebuilt the list every 2-8 steps; 10 um made a crushing path 2.0x faster there (B075) and a
+  // quiet hold 1.4x (C075), 6 % slower on a hold at A (bench/README.md). The skin changes no bit
+  // (tests/test_crushing.cpp VerletSkinChangesNothing): only which non-contacts are listed, and when.
+  skin_ = prm.skin > 0 ? prm.skin : 0.2 * (std::isfinite(rmin0) ? rmin0 : rmin);
   for (auto& ws : wall_shear) ws.resize(p.size(), Vec3::Zero());
   if (dt <= 0) update_time_step();
   if (ref_length[0] <= 0) reset_reference_lengths();

@@ -41,7 +41,7 @@ struct SolverParams {
   double damping = 0.6;          // Cundall local damping coefficient delta (paper §4.5)
   double dt_safety = 0.2;        // dt = dt_safety * Rayleigh time of the smallest grain
   double density_scale = 1.0;    // mass scaling factor (quasi-static speed-up); written into every output
-  double skin = 0.0;             // Verlet skin [m]; 0 means 0.1 * smallest diameter
+  double skin = 0.0;             // Verlet skin [m]; 0: 0.2 x the smallest radius of the original grains (generation 0)
   int threads = 1;               // OpenMP threads (results are bit-identical for any value)
   uint64_t seed = 12345;         // seed of every counter-based random stream
   double servo_alpha = 0.5;      // PFC servo relaxation factor (model-parameters.md §6)

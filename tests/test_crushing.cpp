@@ -36,10 +36,15 @@ struct OedResult {
 };
 
 // Oedometric loading: sigma_z servo-ramped from the confinement to 10 MPa, lateral walls fixed.
-OedResult oedometric(ModelMode mode, int threads, uint64_t ramp = 40000, double sigma_lim0 = 6e8, int sort_interval = 20) {
+OedResult oedometric(ModelMode mode, int threads, uint64_t ramp = 40000, double sigma_lim0 = 6e8, int sort_interval = 20,
+                     double skin = -1) {
   OedResult r{confined()};
   r.sim.prm.mode = mode;
   r.sim.prm.sort_interval = sort_interval;
+  if (skin >= 0) {  // the Verlet skin (0: the automatic one); init() derives the solver's from it
+    r.sim.prm.skin = skin;
+    r.sim.init();
+  }
   r.sim.set_threads(threads);
   CrushParams prm = oedometric_params();
   prm.sigma_lim0 = sigma_lim0;
@@ -263,6 +268,39 @@ TEST(CrushRun, SpatialSortChangesNothing) {
   EXPECT_EQ(differ, 0u);
   EXPECT_EQ(a.sim.wall_pos, b.sim.wall_pos);
   EXPECT_EQ(a.sim.wall_force, b.sim.wall_force);
+}
+
+// The Verlet skin decides only which non-contacts the neighbour list also holds and when it is rebuilt: a pair in
+// contact is in the list whatever the skin, a listed non-contact adds exact zeros, and every sum is in id order.
+// So a skin 6x the automatic one (fewer rebuilds, more listed pairs) must give the same bits while grains break.
+TEST(CrushRun, VerletSkinChangesNothing) {
+  const OedResult a = oedometric(ModelMode::Reference, 1, 20000, 6e8, 20, 0);
+  const double auto_skin = a.sim.skin();
+  const OedResult b = oedometric(ModelMode::Reference, 1, 20000, 6e8, 20, 6 * auto_skin);
+  ASSERT_GT(a.total, 0u);
+  EXPECT_EQ(b.sim.skin(), 6 * auto_skin);
+  EXPECT_LT(b.sim.rebuilds(), a.sim.rebuilds()) << "the larger skin did not save a rebuild: the test tests nothing";
+  EXPECT_GT(b.sim.neighbour_pairs(), a.sim.neighbour_pairs());
+  ASSERT_EQ(a.total, b.total);
+  for (size_t e = 0; e < a.events.size(); ++e) {
+    EXPECT_EQ(a.events[e].id, b.events[e].id);
+    EXPECT_EQ(a.events[e].step, b.events[e].step);
+    EXPECT_EQ(a.events[e].force, b.events[e].force);
+  }
+  ASSERT_EQ(a.sim.p.size(), b.sim.p.size());
+  std::map<uint64_t, size_t> ib;
+  for (size_t k = 0; k < b.sim.p.size(); ++k) ib[b.sim.p.id[k]] = k;
+  size_t differ = 0;
+  for (size_t k = 0; k < a.sim.p.size(); ++k) {
+    const size_t j = ib.at(a.sim.p.id[k]);
+    differ += a.sim.p.x[k] != b.sim.p.x[j] || a.sim.p.v[k] != b.sim.p.v[j] || a.sim.p.w[k] != b.sim.p.w[j];
+  }
+  EXPECT_EQ(differ, 0u);
+  EXPECT_EQ(a.sim.wall_pos, b.sim.wall_pos);
+  EXPECT_EQ(a.sim.wall_force, b.sim.wall_force);
+  std::printf("skin %.3e m: %llu rebuilds, %zu listed pairs; skin %.3e m: %llu rebuilds, %zu listed pairs; %llu events\n", auto_skin,
+              (unsigned long long)a.sim.rebuilds(), a.sim.neighbour_pairs(), b.sim.skin(), (unsigned long long)b.sim.rebuilds(),
+              b.sim.neighbour_pairs(), (unsigned long long)a.total);
 }
 
 // The 57-ball avalanches (issue 11): a fragment tangent to the mother at a contact inherits that contact's

@@ -85,10 +85,11 @@ TEST(Fits, TruncatedCosineRecoversParameters) {
   EXPECT_NEAR(fd.scatter_deg, 0.0, 1e-6);
 }
 
-// probe.avalanche_fraction (issue 11: the Table-4 probes at the C states run 64000 steps of a crushing runaway):
+// probe.avalanche_fraction and probe.max_strain (issue 11: the Table-4 probes at the C states ran 64000 steps of a
+// crushing runaway, at B1 (above the critical stress ratio) 64000 steps of flow):
 // the hold stops once the probe's breakages exceed the fraction of the grains, not equilibrated and marked; a limit
 // the probe stays below changes nothing (bit-identical); the mark survives the probe record.
-TEST(Probe, AvalancheFractionCutsACrushingRunawayShort) {
+TEST(Probe, AvalancheAndStrainLimitsCutARunawayShort) {
   const Simulation s = cp::testing::confined_specimen(300, 1e6, 7);
   const CrushModel crush(cp::testing::test_crush_params(5e8));
   ProbeSpec p = spec(90, 0.5);
@@ -114,6 +115,24 @@ TEST(Probe, AvalancheFractionCutsACrushingRunawayShort) {
   EXPECT_TRUE(back.avalanche_stopped);
   save_probe(path, off);
   ASSERT_TRUE(load_probe(path, back));
+  EXPECT_FALSE(back.avalanche_stopped);
+  // probe.max_strain likewise: far above the probe's strain nothing changes; below it the hold stops at its first
+  // check, marked.
+  p.avalanche_fraction = 0;
+  const double e_off = std::sqrt(off.dstrain[0] * off.dstrain[0] + off.dstrain[1] * off.dstrain[1] + off.dstrain[2] * off.dstrain[2]);
+  p.max_strain = 10 * e_off;
+  const ProbeResult wide = run_probe(s, p, ModelMode::Reference, &crush);
+  EXPECT_FALSE(wide.strain_stopped);
+  EXPECT_EQ(wide.steps, off.steps);
+  for (int a = 0; a < 3; ++a) EXPECT_EQ(wide.dstrain[a], off.dstrain[a]);
+  p.max_strain = 0.1 * e_off;
+  const ProbeResult flow = run_probe(s, p, ModelMode::Reference, &crush);
+  EXPECT_TRUE(flow.strain_stopped);
+  EXPECT_FALSE(flow.equilibrated);
+  EXPECT_EQ(flow.steps, p.ramp_steps + p.check_interval);
+  save_probe(path, flow);
+  ASSERT_TRUE(load_probe(path, back));
+  EXPECT_TRUE(back.strain_stopped);
   EXPECT_FALSE(back.avalanche_stopped);
   std::remove(path.c_str());
 }
