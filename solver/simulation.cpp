@@ -204,7 +204,7 @@ void Simulation::init() {
   }
   // The automatic skin: a fifth of the smallest original grain's radius (generation 0), the skin of a run from the
   // start. Fragments do not shrink it: from a crushed checkpoint a fifth of the smallest fragment (1.2 um at the
-  // Table-4 state C075) rebuilt the list every 2-8 steps; 10 um made a crushing path 2.0x faster there (B075) and a
+  // Table-4 state C075) rebuilt the list every 1-8 steps; 10 um made a crushing path 2.3x faster (B075) and a
   // quiet hold 1.4x (C075), 6 % slower on a hold at A (bench/README.md). The skin changes no bit
   // (tests/test_crushing.cpp VerletSkinChangesNothing): only which non-contacts are listed, and when.
   skin_ = prm.skin > 0 ? prm.skin : 0.2 * (std::isfinite(rmin0) ? rmin0 : rmin);
