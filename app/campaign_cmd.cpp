@@ -139,6 +139,7 @@ int run_campaign_command(const std::string& file, int threads, long max_tasks, b
 
   CampaignRunOptions o;
   o.threads = threads > 0 ? threads : c.threads;
+  c.threads = o.threads;  // --threads also sets the threads of a state's preparation (one simulation per chain)
   o.max_tasks = max_tasks;
   o.rank = rank;
   o.size = size;

@@ -35,7 +35,7 @@ Section<CampaignFile> campaign_section() {
       {"name", "", any(), "letters, digits, '-', '_' and '.'", plan_field(&Campaign::name)},
       {"output", "", any(), "folder of the results, relative to this file", plan_field(&Campaign::output), {}, {}, false, false,
        "\"<name>_out\""},
-      {"threads", "", capped(ge(1), sections::kMaxThreads), "probes at once per process (each probe single-threaded; the cap: far beyond any node)", plan_field(&Campaign::threads)},
+      {"threads", "", capped(ge(1), sections::kMaxThreads), "probes at once per process (each probe single-threaded), and the threads of a state's preparation (the cap: far beyond any node)", plan_field(&Campaign::threads)},
       {"prepare_checkpoint_s", "s", capped(ge(0), 1e6), "a state's radial path is checkpointed (<checkpoint>.partial.h5) this often, at an increment's end (0: every increment)",
        plan_field(&Campaign::prepare_checkpoint_s)},
   };

@@ -109,7 +109,7 @@ int main(int argc, char** argv) {
   bool no_gather = false;
   auto* camp = app.add_subcommand("campaign", "run a probe campaign (resumable; threads, and MPI ranks under mpirun)");
   camp->add_option("file", campfile, "campaign file (see probes/campaigns/)")->required();
-  auto* camp_thr = camp->add_option("--threads", camp_threads, "OpenMP threads per rank (>= 1; default: the campaign file's)");
+  auto* camp_thr = camp->add_option("--threads", camp_threads, "probes at once per rank, and the threads of a state's preparation (>= 1; default: the campaign file's)");
   auto* camp_max = camp->add_option("--max-tasks", max_tasks, "stop after computing this many tasks (all ranks together); rerun to resume");
   camp->add_flag("--no-gather", no_gather, "do not build the tables at the end");
   bool retry_faulted = false, gather_only = false;

@@ -575,8 +575,9 @@ long TaskDispatcher::next(const TaskReport& r) {
   return (long)k;
 }
 
-double TaskDispatcher::eta_locked(std::chrono::steady_clock::time_point now) const {
-  if (finished_ == 0 || !(measured_est_ > 0)) return -1;
+TaskDispatcher::Eta TaskDispatcher::eta_locked(std::chrono::steady_clock::time_point now) const {
+  Eta e;
+  if (finished_ == 0 || !(measured_est_ > 0)) return e;
   const double scale = measured_s_ / measured_est_;
   double queued = 0, running = 0, longest = 0;
   long room = max_tasks_ < 0 ? -1 : max_tasks_ - (long)granted_;
@@ -584,16 +585,26 @@ double TaskDispatcher::eta_locked(std::chrono::steady_clock::time_point now) con
     for (auto it = q.rbegin(); it != q.rend() && room != 0; ++it, --room) queued += est_[*it] * scale;
   if (stop_) queued = 0;
   for (const auto& [k, t0] : running_) {
-    const double left = std::max(0.0, est_[(size_t)k] * scale - std::chrono::duration<double>(now - t0).count());
+    const double left = est_[(size_t)k] * scale - std::chrono::duration<double>(now - t0).count();
+    if (left < 0) {  // past its estimate: how much longer is unknown (counted as 0, the ETA becomes a lower bound)
+      ++e.overrun;
+      e.overrun_s = std::max(e.overrun_s, -left);
+      continue;
+    }
     running += left;
     longest = std::max(longest, left);
   }
-  return std::max((queued + running) / workers_, longest);
+  e.seconds = std::max((queued + running) / workers_, longest);
+  return e;
 }
 
 double TaskDispatcher::eta_seconds() const {
   std::lock_guard<std::mutex> lock(m_);
-  return eta_locked(std::chrono::steady_clock::now());
+  return eta_locked(std::chrono::steady_clock::now()).seconds;
+}
+size_t TaskDispatcher::overrunning() const {
+  std::lock_guard<std::mutex> lock(m_);
+  return eta_locked(std::chrono::steady_clock::now()).overrun;
 }
 size_t TaskDispatcher::finished() const {
   std::lock_guard<std::mutex> lock(m_);
@@ -611,9 +622,13 @@ bool TaskDispatcher::stopped() const {
 std::string TaskDispatcher::progress_line() const {
   const auto now = std::chrono::steady_clock::now();
   std::lock_guard<std::mutex> lock(m_);
-  const double el = std::chrono::duration<double>(now - start).count(), eta = eta_locked(now);
+  const double el = std::chrono::duration<double>(now - start).count();
+  const Eta e = eta_locked(now);
+  std::string eta = e.seconds < 0 ? std::string("after the first task") : fmt::format("{:.0f} s", e.seconds);
+  if (e.seconds >= 0 && e.overrun)
+    eta = fmt::format(">= {} ({} running past {} estimate, by up to {:.0f} s)", eta, e.overrun, e.overrun == 1 ? "its" : "their", e.overrun_s);
   std::string s = fmt::format("[campaign] tasks {}/{} ({} done before), {} running, {} failed, elapsed {:.0f} s, ETA {}", before_ + finished_,
-                              total_, before_, running_.size(), failed_, el, eta < 0 ? std::string("after the first task") : fmt::format("{:.0f} s", eta));
+                              total_, before_, running_.size(), failed_, el, eta);
   if (faulted_) {  // after "failed": the line keeps its start for those who grep it
     const size_t at = s.find(" failed,");
     s.insert(at + 8, fmt::format(" {} faulted,", faulted_));

@@ -173,16 +173,24 @@ class TaskDispatcher {
   // "tasks 12/48 (6 before), 2 running, 0 failed, elapsed 35 s, ETA 80 s (rank 0: 5, rank 1: 7)"; with faulted tasks
   // in this run "..., 0 failed, 1 faulted, ...".
   // The ETA: the estimates of the tasks not finished, scaled by measured / estimated of the tasks finished in
-  // this run, spread over the workers, and no less than the longest remainder of a running task.
+  // this run, spread over the workers, and no less than the longest remainder of a running task. A running task
+  // past its scaled estimate has an unknown remainder: the ETA is then a lower bound, said as "ETA >= 40 s (1
+  // running past its estimate, by up to 300 s)" rather than a confident number that reaches 0 while work remains.
   std::string progress_line() const;
   double eta_seconds() const;  // < 0: not known yet (no task finished in this run)
+  size_t overrunning() const;  // running tasks past their scaled estimate (the ETA is a lower bound while > 0)
   size_t finished() const;     // in this run
   size_t remaining() const;    // not finished: queued or running
   bool stopped() const;
   std::chrono::steady_clock::time_point start = std::chrono::steady_clock::now();
 
  private:
-  double eta_locked(std::chrono::steady_clock::time_point now) const;
+  struct Eta {
+    double seconds = -1;   // < 0: not known yet
+    size_t overrun = 0;    // running tasks past their scaled estimate
+    double overrun_s = 0;  // the largest time past it
+  };
+  Eta eta_locked(std::chrono::steady_clock::time_point now) const;
   mutable std::mutex m_;
   std::vector<CampaignTask> tasks_;
   std::vector<double> est_;

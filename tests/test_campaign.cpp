@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <thread>
 
 #include "app/campaign_file.hpp"
 #include "solver/io/columns.hpp"
@@ -651,6 +652,21 @@ TEST(CampaignSchedule, DispatcherHandsOutDynamicallyOrStatically) {
     EXPECT_FALSE(d.stopped());
     EXPECT_NE(d.progress_line().find("tasks 1/6 (0 done before), 1 running, 0 failed, 1 faulted, elapsed"), std::string::npos)
         << d.progress_line();
+  }
+  {  // a running task past its scaled estimate: its remainder is unknown, and the ETA says it is a lower bound
+    const std::vector<double> tiny = {1e-3, 6e-3, 2e-3, 5e-3, 3e-3, 4e-3};  // seconds
+    TaskDispatcher d(tasks, order, tiny, Schedule::Dynamic, 1, 2, 0, -1);
+    EXPECT_EQ(ask(d, 0), 1);
+    EXPECT_EQ(ask(d, 0), 3);
+    EXPECT_EQ(ask(d, 0, 1, 6e-3), 5);  // as estimated: scale 1
+    EXPECT_EQ(d.overrunning(), 0u);
+    std::this_thread::sleep_for(std::chrono::milliseconds(30));  // t3 (5 ms) and t5 (4 ms) are now past their estimates
+    EXPECT_EQ(d.overrunning(), 2u);
+    EXPECT_NEAR(d.eta_seconds(), (1e-3 + 2e-3 + 3e-3) / 2, 1e-9);  // the queued tasks only: a lower bound
+    const std::string line = d.progress_line();
+    EXPECT_NE(line.find("ETA >= 0 s (2 running past their estimate, by up to "), std::string::npos) << line;
+    EXPECT_EQ(ask(d, 0, 3, 1.0), 4);  // t3 took 1 s for 5 ms: the scale follows (1.006 / 0.011)
+    EXPECT_EQ(d.overrunning(), 0u) << d.progress_line();  // t5 now expects 4 ms x 91, t4 just started
   }
   {
     TaskDispatcher d(tasks, order, est, Schedule::Dynamic, 1, 1, 0, -1);
