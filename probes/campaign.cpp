@@ -367,9 +367,11 @@ void prepare_states(const Campaign& c, int rank, int ranks) {
           write_checkpoint(sim, partial, {{"command", c.command.empty() ? what : c.command}, {"prepared", what}, {"settings", c.settings}}, part);
           last_partial = now;
         }
-        fmt::print(stderr, "[campaign] state {}: increment {}, p {:.4g} Pa, q/p {:.3f}, I_G {:.4f}, {} grains, {:.0f} s\n", s.name,
-                   inc0 + (double)r.increments, r.p, r.p > 0 ? r.q / r.p : 0.0, r.grading_index, sim.p.size(),
-                   std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+        // With its stop beside it: how far the path is (the time to I_G's stop depends on the crushing: no ETA).
+        fmt::print(stderr, "[campaign] state {}: increment {}, p {:.4g} Pa{}, q/p {:.3f}, I_G {:.4f}{}, {} grains, {} events, {:.0f} s\n",
+                   s.name, inc0 + (double)r.increments, r.p, q.path.p_stop > 0 ? fmt::format(" (stop {:.4g})", q.path.p_stop) : "",
+                   r.p > 0 ? r.q / r.p : 0.0, r.grading_index, q.path.ig_stop > 0 ? fmt::format(" (stop {:.4g})", q.path.ig_stop) : "",
+                   sim.p.size(), crush ? crush->total_events() : 0, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
       });
       sim.hook = nullptr;
       if (crush && q.path.quiet_steps > 0) rows.add(sim, &*crush, c.crushing.grading, inc0 + (double)rr.increments, 2);
