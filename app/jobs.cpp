@@ -903,6 +903,12 @@ int run_bench(const std::string& preset, double pressure, uint64_t steps, const 
       s.profile = nullptr;
       print_profile(pr);
     }
+    if (nt > 1) {  // where the load balance put the threads' blocks (solver/forces.cpp)
+      std::string b;
+      for (size_t t = 0; t + 1 < s.thread_blocks().size(); ++t)
+        b += fmt::format("{}thread {}: {} grains", t ? ", " : "", t, s.thread_blocks()[t + 1] - s.thread_blocks()[t]);
+      fmt::print("  blocks by measured speed: {}\n", b);
+    }
   }
   return 0;
 }

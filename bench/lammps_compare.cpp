@@ -1,14 +1,19 @@
 // crushprobe_lammps_compare: the crushprobe half of bench/lammps_compare.sh. Packs a 4913-grain specimen to
 // ~3 MPa (density-scaled for speed), writes it as a LAMMPS data file (real masses), then times crushprobe on
 // it with static walls, no damping, dt = 2e-8 s, the given skin and steps, on 1 and 2 threads.
-// Usage: crushprobe_lammps_compare <data file> <steps> <skin> [threads[:isa]...] (default 1 2);
+// Usage: crushprobe_lammps_compare <data file> <steps> <skin> [threads[:isa]...] (default 1 2; "pack": none);
 // prints "crushprobe <threads> <particle-steps/s>" (wall clock) and, on stderr, the CPU-time rate as well.
+// The packing is also kept as <data file>.h5 (a bit-exact checkpoint): a later call with the same data file
+// times the same grains without packing again (the script's interleaved repetitions).
 #include <chrono>
 #include <ctime>
 #include <vector>
 #include <cstdio>
 #include <string>
 
+#include <filesystem>
+
+#include "solver/io/checkpoint.hpp"
 #include "solver/io/lammps_io.hpp"
 #include "solver/specimen.hpp"
 
@@ -20,29 +25,38 @@ int main(int argc, char** argv) {
   const std::string data = argv[1];
   const long steps = std::stol(argv[2]);
   const double skin = std::stod(argv[3]);
-  cp::SpecimenSpec spec;
-  spec.n_grains = 4913;
-  spec.seed = 4913;
-  cp::SolverParams prm;
-  prm.density_scale = 1e4;  // quick packing: masses x 1e4, dt x 100
-  cp::Simulation s = cp::generated_specimen(spec, {}, {}, prm);
-  cp::compact(s, cp::packing_spec(3e6, 0.35, 20000, 5e-2, 0.05), 100);
-  const cp::State st = s.measure();
-  std::printf("packing %zu grains, p = %.3g MPa, %llu contacts, porosity %.3f\n", s.p.size(), st.mean_stress() / 1e6,
-              (unsigned long long)st.contacts, st.porosity);
-  for (auto& v : s.p.v) v.setZero();
-  for (auto& w : s.p.w) w.setZero();
-  s.prm.density_scale = 1.0;
-  s.prm.damping = 0.0;
-  s.prm.skin = skin;
-  s.dt = 2e-8;
-  s.init();
-  cp::write_lammps_data(s, data);
+  const std::string ck = data + ".h5";
+  cp::Simulation s;
+  if (std::filesystem::exists(ck)) {
+    cp::read_checkpoint(s, ck);
+    s.init();
+  } else {
+    cp::SpecimenSpec spec;
+    spec.n_grains = 4913;
+    spec.seed = 4913;
+    cp::SolverParams prm;
+    prm.density_scale = 1e4;  // quick packing: masses x 1e4, dt x 100
+    s = cp::generated_specimen(spec, {}, {}, prm);
+    cp::compact(s, cp::packing_spec(3e6, 0.35, 20000, 5e-2, 0.05), 100);
+    const cp::State st = s.measure();
+    std::printf("packing %zu grains, p = %.3g MPa, %llu contacts, porosity %.3f\n", s.p.size(), st.mean_stress() / 1e6,
+                (unsigned long long)st.contacts, st.porosity);
+    for (auto& v : s.p.v) v.setZero();
+    for (auto& w : s.p.w) w.setZero();
+    s.prm.density_scale = 1.0;
+    s.prm.damping = 0.0;
+    s.prm.skin = skin;
+    s.dt = 2e-8;
+    s.init();
+    cp::write_lammps_data(s, data);
+    cp::write_checkpoint(s, ck, {{"command", "crushprobe_lammps_compare " + data}});
+  }
   // Each run: "<threads>" (the CPU's fastest pair kernel) or "<threads>:<isa>" (baseline, avx2, avx512).
   struct Run { int threads; std::string isa; };
   std::vector<Run> tlist;
   for (int a = 4; a < argc; ++a) {
     const std::string arg = argv[a];
+    if (arg == "pack") return 0;
     const size_t colon = arg.find(':');
     tlist.push_back({std::stoi(arg.substr(0, colon)), colon == std::string::npos ? "" : arg.substr(colon + 1)});
   }

@@ -2,18 +2,19 @@
 # Speed side by side with LAMMPS (29 Sep 2021) on one packing (4913 grains, ~3 MPa, static walls, no damping,
 # dt = 2e-8 s, same skin and steps): crushprobe on 1 and 2 threads; LAMMPS `granular` hertz/material +
 # mindlin/force and `gran/hertz/history` (Kn = 4/3 E*, Kt = 8 G*), each with 3 static `fix wall/gran` planes
-# (6 walls), on 1 and 2 MPI ranks. Each configuration runs `reps` times, interleaved (this VM's second core is
-# shared and its speed varies run to run); prints every run, then the median and best particle-steps/s per
-# configuration and the ratios of medians and of bests.
+# (6 walls), on 1 and 2 MPI ranks. Each repetition runs every configuration once, crushprobe and LAMMPS
+# within the same minute or two (this VM's speed changes in phases of minutes: a ratio is only meaningful
+# between runs of one phase); prints every run with its repetition, the median and best particle-steps/s per
+# configuration, and the ratios: per repetition (paired, the same phase), their median, and each
+# repetition's own 1-thread rate (which phase it ran in).
 # Usage: bench/lammps_compare.sh <build dir> [steps] [reps]
 set -eu
 build=${1:?build dir}; steps=${2:-5000}; reps=${3:-3}; skin=1e-5
 work=$(mktemp -d); trap 'rm -rf "$work"' EXIT
 # Each rep: 1 and 2 threads with the default pair kernel, then 1 thread with the AVX-512 and the baseline
 # (x86-64-v2) kernels, for the gain of vectorisation (skipped where the CPU lacks them).
-tl=""; i=0; while [ $i -lt "$reps" ]; do tl="$tl 1 2 1:avx512 1:baseline"; i=$((i+1)); done
-# shellcheck disable=SC2086
-"$build/tests/crushprobe_lammps_compare" "$work/packing.data" "$steps" "$skin" $tl | tee "$work/cp.txt"
+tl="1 2 1:avx512 1:baseline"
+"$build/tests/crushprobe_lammps_compare" "$work/packing.data" "$steps" "$skin" pack  # the packing, once
 G=3e9; nu=0.3; mu=0.35
 E=$(awk -v G=$G -v nu=$nu 'BEGIN{printf "%.17g", 2*G*(1+nu)}')
 kn=$(awk -v G=$G -v nu=$nu 'BEGIN{printf "%.17g", 4/3*G/(1-nu)}')      # 4/3 E*, E* = G/(1-nu)
@@ -46,11 +47,14 @@ fix wz all wall/gran granular hertz $knw 0.0 tangential mindlin $ktw 0.0 0.0 zpl
 thermo 1000
 run $steps
 EOI
-  for rep in $(seq "$reps"); do for np in 1 2; do
+done
+for rep in $(seq "$reps"); do
+  "$build/tests/crushprobe_lammps_compare" "$work/packing.data" "$steps" "$skin" $tl | awk -v r=$rep '{print; print r, $0 >> "'"$work/rep.txt"'"}' | tee -a "$work/cp.txt"
+  for style in granular history; do for np in 1 2; do
     OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 mpirun --oversubscribe -np $np \
       lmp -in "$work/in.$style" -log "$work/log.$style.$np" -screen none -nocite
     awk -v s=$style -v np=$np '/^Loop time of/{printf "lammps_%s %d %.4g\n", s, np, $(NF-1)*$(NF-4)/$4}' \
-      "$work/log.$style.$np" | tee -a "$work/cp.txt"
+      "$work/log.$style.$np" | tee -a "$work/cp.txt" | sed "s/^/$rep /" >> "$work/rep.txt"
     if [ "$rep" = 1 ]; then grep -h "^Neighbor list builds" "$work/log.$style.$np" | sed "s/^/lammps $style $np ranks: /" >&2; fi
   done; done
 done
@@ -64,3 +68,18 @@ awk '{split($1" "$2,a," "); med[$1" "$2]=$4; best[$1" "$2]=$6}
     printf "crushprobe 2 threads / 1 thread = %.2f (medians), %.2f (bests)\n", med["crushprobe 2"]/med["crushprobe 1"], best["crushprobe 2"]/best["crushprobe 1"]
     for (k in med) if (k ~ /^crushprobe_/) printf "crushprobe(1 thread) / %s = %.2f (medians), %.2f (bests)\n", k, med["crushprobe 1"]/med[k], best["crushprobe 1"]/best[k]}' \
   "$work/stats.txt" | sort
+# Paired: within each repetition (one phase of the machine), then the median over the repetitions.
+echo "per repetition (paired ratios, same minute): rep, crushprobe 1-thread rate, 2t/1t, 1t/granular 1r, 1t/history 1r, 2t/granular 2r, 2t/history 2r"
+awk '{r[$1]=1; v[$1" "$2" "$3]=$4}
+  END{n=0; for (k in r) n++
+    for (i=1; i<=n; i++) {
+      c1=v[i" crushprobe 1"]; c2=v[i" crushprobe 2"]
+      printf "%d %.4g %.3f %.3f %.3f %.3f %.3f\n", i, c1, c2/c1, c1/v[i" lammps_granular 1"], c1/v[i" lammps_history 1"],
+        c2/v[i" lammps_granular 2"], c2/v[i" lammps_history 2"]
+    }}' "$work/rep.txt" | tee "$work/paired.txt"
+for col in 3 4 5 6 7; do
+  awk -v c=$col '{print $c}' "$work/paired.txt" | sort -g | awk -v c=$col '{a[NR]=$1}
+    END{name[3]="2 threads / 1 thread"; name[4]="1 thread / LAMMPS granular 1 rank"; name[5]="1 thread / LAMMPS hertz/history 1 rank"
+        name[6]="2 threads / LAMMPS granular 2 ranks"; name[7]="2 threads / LAMMPS hertz/history 2 ranks"
+        printf "paired median: crushprobe %s = %.2f (range %.2f-%.2f, %d repetitions)\n", name[c], (NR%2)?a[(NR+1)/2]:0.5*(a[NR/2]+a[NR/2+1]), a[1], a[NR], NR}'
+done

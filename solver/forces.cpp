@@ -12,6 +12,71 @@
 
 namespace cp {
 
+// Load balance (issue 14). Each thread's block of grains is moved every kBalanceSteps steps so that the
+// threads' measured busy times come out equal: the two vCPUs of these machines differ in speed by up to 1.5x
+// for minutes at a time (bench/README.md: the thread on the slower one held the other at the barrier for a
+// quarter of the step), and the pairs per grain vary along the grain order. Any partition gives the same
+// bits: every sum is in a fixed order by grain ids, whichever thread computes it (tests/test_invariance.cpp).
+constexpr int kBalanceSteps = 32;
+
+void Simulation::plan_blocks(size_t n, int nt) {
+  ThreadBalance& b = balance_;
+  if (b.split.size() == (size_t)nt + 1 && b.split.back() == n) return;
+  const size_t old_n = b.split.empty() ? 0 : b.split.back();
+  if (b.fixed.size() == (size_t)nt) {  // the given shares
+    double sum = 0;
+    for (double f : b.fixed) sum += std::max(f, 0.0);
+    b.split.assign(nt + 1, 0);
+    double acc = 0;
+    for (int t = 0; t < nt; ++t) {
+      acc += std::max(b.fixed[t], 0.0);
+      b.split[t + 1] = t + 1 == nt ? n : std::min(n, (size_t)((double)n * acc / sum));
+    }
+  } else if (b.split.size() == (size_t)nt + 1 && old_n > 0) {  // grains added or removed: the same fractions
+    for (int t = 1; t < nt; ++t) b.split[t] = (size_t)((double)b.split[t] * (double)n / (double)old_n);
+    b.split[nt] = n;
+  } else {  // a new team: equal blocks
+    b.split.assign(nt + 1, 0);
+    for (int t = 0; t <= nt; ++t) b.split[t] = n * (size_t)t / (size_t)nt;
+  }
+  b.busy.assign(nt, 0.0);
+  b.steps = 0;
+}
+
+void Simulation::rebalance_blocks(size_t n) {
+  ThreadBalance& b = balance_;
+  const int nt = (int)b.split.size() - 1;
+  if (nt < 2 || !b.fixed.empty() || ++b.steps < kBalanceSteps) return;
+  // Thread t's rate, grains per busy second over the window; the new blocks in proportion to the rates,
+  // moved half way there (the timings are noisy), each at least an eighth of an equal block.
+  std::vector<double> rate(nt);
+  double sum = 0;
+  for (int t = 0; t < nt; ++t) {
+    const double g = (double)(b.split[t + 1] - b.split[t]);
+    rate[t] = b.busy[t] > 0 && g > 0 ? g / b.busy[t] : 0;
+    sum += rate[t];
+  }
+  if (sum > 0) {
+    for (int t = 0; t < nt; ++t)
+      if (!(rate[t] > 0)) rate[t] = sum / nt;  // an empty or unmeasured block: the mean rate
+    sum = 0;
+    for (double r : rate) sum += r;
+    const double floor = (double)n / (8.0 * nt);
+    std::vector<size_t> next(nt + 1, 0);
+    double acc = 0;
+    for (int t = 0; t < nt; ++t) {
+      acc += rate[t];
+      const double target = (double)n * acc / sum, now = (double)b.split[t + 1];
+      next[t + 1] = t + 1 == nt ? n : (size_t)std::llround(now + 0.5 * (target - now));
+    }
+    const size_t fl = (size_t)floor;  // each block at least an eighth of an equal one (nt * fl <= n / 8)
+    for (int t = 1; t < nt; ++t) next[t] = std::clamp(next[t], next[t - 1] + fl, n - (size_t)(nt - t) * fl);
+    b.split = next;
+  }
+  b.busy.assign(nt, 0.0);
+  b.steps = 0;
+}
+
 void Simulation::forces_and_integrate(bool integrate, bool update_history) {
   StepProfile* const prof = profile;
   const double tb0 = prof ? par::wtime() : 0;
@@ -66,6 +131,12 @@ void Simulation::forces_and_integrate(bool integrate, bool update_history) {
 #endif
   scratch_.resize(maxt);
   wscratch_.resize(maxt);
+  // The region's team (omp_get_max_threads(): what the next region gets, no dynamic adjustment) and its blocks.
+  plan_blocks(n, (int)maxt);
+  const size_t* const split = balance_.split.data();
+  const bool balancing = maxt > 1;
+  struct alignas(64) Busy { double s = 0; };
+  std::vector<Busy> busy_of(maxt);
   // Per thread, padded to a cache line each: the largest squared displacement since the build (max is exact in
   // any order).
   struct alignas(64) Padded { double v = 0; };
@@ -86,8 +157,9 @@ void Simulation::forces_and_integrate(bool integrate, bool update_history) {
       acc += t - tp;
       tp = t;
     };
-    size_t g0, g1;
-    par::block_of(n, tid, nt, g0, g1);
+    const double tb_start = balancing ? par::wtime() : 0;
+    size_t g0 = split[tid], g1 = split[tid + 1];
+    if ((size_t)nt != maxt) par::block_of(n, tid, nt, g0, g1);  // a smaller team than planned (never by default)
     {  // this thread's pairs: those owned by its block of grains, in chunks of owners, each summed over its
        // own pairs while the chunk's pair outputs are in L1
       std::vector<double>& out = scratch_[tid];
@@ -129,7 +201,9 @@ void Simulation::forces_and_integrate(bool integrate, bool update_history) {
     if (pt) lap(pt->pairs);
     if (g1 > g0) wall_loop(wka, wgstart_[g0], wgstart_[g1], wscratch_[tid]);  // this block's wall entries
     if (pt) lap(pt->walls);
+    const double tb_arrive = balancing ? par::wtime() : 0;
 #pragma omp barrier  // every pair and wall force is known
+    const double tb_leave = balancing ? par::wtime() : 0;
     if (pt) lap(pt->barrier);
     // The wall sums, each in its fixed (id) order, walls dealt round the threads: bit-identical for any count.
     for (int wl = tid; wl < 6; wl += nt) {
@@ -172,6 +246,7 @@ void Simulation::forces_and_integrate(bool integrate, bool update_history) {
       md2 = std::max(md2, (p.x[k] - x_build_[k]).squaredNorm());
     }
     maxd2_of[tid].v = md2;
+    if (balancing) busy_of[tid].s = (tb_arrive - tb_start) + (par::wtime() - tb_leave);
     if (pt) {
       lap(pt->gather);
       tgather[tid] = tp;
@@ -180,6 +255,10 @@ void Simulation::forces_and_integrate(bool integrate, bool update_history) {
   const double tr1 = prof ? par::wtime() : 0;
   if (prof)
     for (int t = 0; t < prof->threads && t < StepProfile::kThreads; ++t) prof->th[t].join += tr1 - tgather[t];
+  if (balancing) {
+    for (size_t t = 0; t < maxt; ++t) balance_.busy[t] += busy_of[t].s;
+    rebalance_blocks(n);
+  }
   double maxd2 = 0;
   for (const Padded& m : maxd2_of) maxd2 = std::max(maxd2, m.v);
   if (integrate && maxd2 > 0.25 * skin_ * skin_) need_rebuild_ = true;

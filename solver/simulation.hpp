@@ -228,6 +228,10 @@ class Simulation {
   void set_threads(int n);
   void set_kernel_isa(KernelIsa isa);  // throws InputError if the CPU lacks it
   KernelIsa kernel_isa() const { return kernel_isa_; }
+  // The threads' blocks of grains follow their measured busy times (solver/forces.cpp); fixed shares instead
+  // (tests: any partition gives the same bits), or {} to balance again. Returns the current boundaries.
+  void set_thread_shares(std::vector<double> shares) { balance_ = {}; balance_.fixed = std::move(shares); }
+  const std::vector<size_t>& thread_blocks() const { return balance_.split; }
   // Recompute the time step (Rayleigh estimate of the smallest grain); call when the smallest grain changes.
   void update_time_step();
   double rayleigh_time() const;
@@ -355,6 +359,16 @@ class Simulation {
   void forces_and_integrate(bool integrate, bool update_history = true);
   void servo_and_move_walls();
   KernelIsa kernel_isa_ = best_kernel_isa();
+  // Load balance of the step's threads (forces.cpp): thread t's grains [split[t], split[t+1]).
+  struct ThreadBalance {
+    std::vector<size_t> split;  // team size + 1 boundaries (empty: not set for this n and team)
+    std::vector<double> busy;   // per thread: seconds busy in the region over the current window
+    std::vector<double> fixed;  // fixed shares (tests), else empty
+    int steps = 0;              // steps in the current window
+  };
+  ThreadBalance balance_;
+  void plan_blocks(size_t n, int nt);
+  void rebalance_blocks(size_t n);
   // Energy ledger (energy.cpp): the totals, the state before the step, the per-contact energies of the last
   // evaluation (4 per pair / wall entry, the law's en[4]) and the ids of fragments not yet evaluated.
   void energy_before_step();

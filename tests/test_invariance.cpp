@@ -1,5 +1,6 @@
 // Invariances the solver guarantees by construction: memory order, thread count (bit-identical), and the
 // antisymmetry of pair forces (Newton's third law: total contact force of an isolated packing is zero).
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -83,6 +84,35 @@ TEST(Invariance, OneTwoAndThreeThreadsBitIdentical) {
       EXPECT_EQ(a.wall_pos[w], b.wall_pos[w]) << nt << " threads";
       EXPECT_EQ(a.wall_force[w], b.wall_force[w]) << nt << " threads";
     }
+  }
+}
+
+// The threads' blocks follow their measured speeds (solver/forces.cpp); whatever the partition, the bits are
+// those of one thread: fixed lopsided shares (a block of a tenth, an empty one), and the measured balance ({}:
+// the blocks move every 32 steps with the timings of this machine).
+TEST(Invariance, AnyPartitionOfTheGrainsAmongThreadsBitIdentical) {
+  Simulation base = cp::testing::confined_specimen(300, 1e6, 12);
+  const Stage st = shear_stage();
+  Simulation a = base;
+  a.set_threads(1);
+  a.run_stage(st);
+  const std::vector<std::vector<double>> shares = {{0.1, 0.9}, {0.9, 0.1}, {0.5, 0.0, 0.5}, {0.2, 0.3, 0.5}, {}};
+  for (const std::vector<double>& sh : shares) {
+    Simulation b = base;
+    const int nt = sh.empty() ? 2 : (int)sh.size();
+    b.set_threads(nt);
+    b.set_thread_shares(sh);
+    b.run_stage(st);
+    ASSERT_EQ(b.thread_blocks().size(), (size_t)nt + 1);
+    if (sh.size() == 2) EXPECT_EQ(b.thread_blocks()[1], (size_t)(sh[0] * (double)b.p.size()));  // as given
+    std::string what = fmt::format("{} threads, shares", nt);
+    for (double f : sh) what += fmt::format(" {}", f);
+    for (size_t k = 0; k < a.p.size(); ++k)
+      for (int c = 0; c < 3; ++c) {
+        ASSERT_EQ(a.p.x[k][c], b.p.x[k][c]) << what;
+        ASSERT_EQ(a.p.w[k][c], b.p.w[k][c]) << what;
+      }
+    for (int w = 0; w < 6; ++w) EXPECT_EQ(a.wall_force[w], b.wall_force[w]) << what;
   }
 }
 
