@@ -306,6 +306,7 @@ void prepare_states(const Campaign& c, int rank, int ranks) {
     std::optional<CrushModel> crush;
     if (q.radial && c.crushing.enabled) crush.emplace(c.crushing.params);
     RadialRows rows;
+    double resume_target = 0;  // RadialPathSpec::resume_target_p of a path going on from its partial checkpoint
     Simulation sim;
     const std::string partial = s.checkpoint + ".partial.h5";
     if (q.radial && fs::exists(partial)) {  // a killed preparation: its path goes on from the last increment written
@@ -314,6 +315,9 @@ void prepare_states(const Campaign& c, int rank, int ranks) {
       sim.set_threads(c.threads);
       if (crush) crush->restore(read_checkpoint_extra(partial, "crushing"));
       rows.restore(read_checkpoint_extra(partial, "radial_path"), partial);
+      // The target of the increment it ended with: if that increment met the stop, only the final hold follows.
+      // (A partial of an older binary has none: its path went on with one more increment; stored C0, 16 Dec.)
+      if (has_checkpoint_extra(partial, "radial_target")) resume_target = read_checkpoint_extra(partial, "radial_target").at(0);
       fmt::print(stderr, "[campaign] state {}: goes on from {} (increment {})\n", s.name, partial, rows.rows.back()[0]);
     } else if (q.from_index >= 0) {  // the path goes on from the earlier state (prepared before it: the same chain)
       const std::string& from = c.states[(size_t)q.from_index].checkpoint;
@@ -353,7 +357,9 @@ void prepare_states(const Campaign& c, int rank, int ranks) {
       if (crush) sim.hook = &*crush;
       const double inc0 = rows.rows.empty() ? 0 : rows.rows.back()[0];
       auto last_partial = std::chrono::steady_clock::now();
-      const RadialPathResult rr = run_radial_path(sim, crush ? &*crush : nullptr, q.path, c.crushing.grading, [&](const RadialPathResult& r) {
+      RadialPathSpec path = q.path;
+      path.resume_target_p = resume_target;
+      const RadialPathResult rr = run_radial_path(sim, crush ? &*crush : nullptr, path, c.crushing.grading, [&](const RadialPathResult& r) {
         rows.add(sim, crush ? &*crush : nullptr, c.crushing.grading, inc0 + (double)r.increments, 1);
         // An increment's end is a point the path can go on from: the next increment starts from the state alone.
         const auto now = std::chrono::steady_clock::now();
@@ -361,6 +367,8 @@ void prepare_states(const Campaign& c, int rank, int ranks) {
           std::vector<CheckpointArray> part;
           if (crush) part.push_back(CrushModel::saved_array(crush->save()));
           part.push_back(rows.saved());
+          part.push_back(CheckpointArray{"radial_target", {r.target_p}, {"target_p"}, {"Pa"},
+                                         "the target mean stress of the increment this partial checkpoint ends with"});
           std::error_code e2;
           fs::create_directories(fs::path(partial).parent_path(), e2);
           const std::string what = "campaign " + c.source + ": state " + s.name + " in preparation (partial)";

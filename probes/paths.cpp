@@ -421,15 +421,33 @@ RadialPathResult run_radial_path(Simulation& sim, const CrushModel* crush, const
   auto ig_now = [&] { return grading_index(sim, crush ? crush->mass_lost() : 0.0, gp); };
   double p = sim.measure().mean_stress();
   std::array<double, 3> last_target{p, p, p};
-  for (r.increments = 0; r.increments < spec.max_increments;) {
+  auto targets = [&](double pn) {  // sigma_x = sigma_y, sigma_z at mean stress pn
+    return std::array<double, 3>{pn * (1 - spec.eta / 3), pn * (1 - spec.eta / 3), pn * (1 + 2 * spec.eta / 3)};
+  };
+  if (spec.resume_target_p > 0) {  // going on from an increment's end: a stop met there ends the increments
+    last_target = targets(spec.resume_target_p);
+    r.target_p = spec.resume_target_p;
+    const State s0 = sim.measure();
+    r.p = p;
+    r.q = s0.stress[2] - 0.5 * (s0.stress[0] + s0.stress[1]);
+    r.grading_index = ig_now();
+    if (spec.ig_stop > 0 && r.grading_index >= spec.ig_stop) {
+      r.reached = true;
+      r.reason = "I_G reached";
+    } else if (spec.p_stop > 0 && spec.resume_target_p >= spec.p_stop) {
+      r.reached = true;
+      r.reason = "p reached";
+    }
+  }
+  for (r.increments = 0; !r.reached && r.increments < spec.max_increments;) {
     double pn = p * (1 + spec.dp_fraction);
     if (spec.p_stop > 0) pn = std::min(pn, spec.p_stop);
     Stage st;
     st.name = "radial";
-    const double sz = pn * (1 + 2 * spec.eta / 3), sr = pn * (1 - spec.eta / 3);
+    const std::array<double, 3> tg = targets(pn);
     for (int a = 0; a < 3; ++a) {
       st.axis[a].mode = AxisControl::Mode::Stress;
-      st.axis[a].target = a == 2 ? sz : sr;
+      st.axis[a].target = tg[a];
     }
     st.ramp_steps = spec.ramp_steps;
     st.max_steps = spec.ramp_steps + spec.max_hold_steps;
@@ -443,6 +461,7 @@ RadialPathResult run_radial_path(Simulation& sim, const CrushModel* crush, const
       r.overshoot = std::max(r.overshoot, past_target(res, a, from[a], st.axis[a].target));
     }
     ++r.increments;
+    r.target_p = pn;
     const State s = sim.measure();
     p = s.mean_stress();
     r.p = p;

@@ -135,6 +135,10 @@ struct RadialPathSpec {
   double stress_tol = 0.01;
   size_t max_increments = 400;
   uint64_t quiet_steps = 20000;  // with crushing: a final hold at the last targets until no grain broke for this long
+  // A path going on from an increment's end (a killed preparation's partial checkpoint): that increment's target p
+  // (RadialPathResult::target_p). If that increment had met a stop, no increment follows: only the final hold, at
+  // its targets, as in the run that was not killed. 0: a path from its start (at least one increment).
+  double resume_target_p = 0;
   void validate() const;  // throws InputError: eta in [0, 3), some stop > 0, dp_fraction in (0, 1]
 };
 struct RadialPathResult {
@@ -143,6 +147,7 @@ struct RadialPathResult {
   double overshoot = 0;   // largest wall stress past its increment's target over all increments, / target (every step)
   bool reached = false;   // a stop criterion was met (else max_increments)
   bool quiescent = false; // the final quiet hold converged (crushing with quiet_steps > 0)
+  double target_p = 0;    // the target p of the last increment (what a path resumed after it needs: resume_target_p)
   std::string reason;
 };
 RadialPathResult run_radial_path(Simulation& sim, const CrushModel* crush, const RadialPathSpec& spec, const GradingParams& gp = {},

@@ -171,3 +171,48 @@ TEST(RadialPath, StopsAtGradingIndexWithCrushing) {
   bad.p_stop = 0;
   EXPECT_THROW(run_radial_path(sim, &crush, bad), InputError);
 }
+
+// A path killed after the increment that met its stop, and gone on with from that increment's end (a campaign's
+// partial checkpoint), ends as the run that was not killed: no further increment, only the final hold at that
+// increment's targets, bit for bit. (Before resume_target_p a resumed path ran one increment more: the stored
+// Table-4 state C0 of 16 Dec, I_G 0.851 instead of 0.829.) A path resumed before its stop goes on to the same end.
+TEST(RadialPath, ResumedAfterAnyIncrementEndsAsTheUninterruptedPath) {
+  const Simulation start = cp::testing::confined_specimen(300, 1e6, 43);
+  const CrushParams cpm = cp::testing::test_crush_params(1e9);  // stronger: a few increments before the stop
+  RadialPathSpec rp;
+  rp.eta = 0.0;
+  rp.ig_stop = grading_index(start, 0.0) + 1e-2;
+  rp.p_stop = 20e6;
+  rp.dp_fraction = 0.05;
+  rp.quiet_steps = 2000;
+  rp.max_hold_steps = 8000;
+  // The uninterrupted path; after every increment the state is kept, as a partial checkpoint keeps it.
+  Simulation a = start;
+  CrushModel ca(cpm);
+  a.hook = &ca;
+  struct Snap {
+    Simulation sim;
+    CrushModel crush;
+    double target_p;
+  };
+  std::vector<Snap> snaps;
+  const RadialPathResult ra = run_radial_path(a, &ca, rp, {}, [&](const RadialPathResult& r) { snaps.push_back({a, ca, r.target_p}); });
+  ASSERT_EQ(ra.reason, "I_G reached");
+  ASSERT_GE(snaps.size(), 2u) << "p " << ra.p << ", I_G " << ra.grading_index << " for " << rp.ig_stop << ", " << ca.total_events() << " events";
+  ASSERT_GT(ca.total_events(), 0u);
+  for (size_t k : {snaps.size() - 1, snaps.size() - 2}) {  // after the stop's increment, and after the one before
+    Snap s = snaps[k];
+    s.sim.hook = &s.crush;
+    RadialPathSpec rs = rp;
+    rs.resume_target_p = s.target_p;
+    const RadialPathResult rb = run_radial_path(s.sim, &s.crush, rs);
+    EXPECT_EQ(rb.reason, "I_G reached");
+    EXPECT_EQ(rb.increments, snaps.size() - 1 - k) << "resumed after increment " << k + 1;
+    EXPECT_EQ(rb.target_p, ra.target_p);
+    EXPECT_EQ(rb.grading_index, ra.grading_index);
+    ASSERT_EQ(s.sim.p.size(), a.p.size());
+    for (size_t g = 0; g < a.p.size(); ++g)
+      for (int c = 0; c < 3; ++c) ASSERT_EQ(s.sim.p.x[g][c], a.p.x[g][c]) << "resumed after increment " << k + 1 << ", grain " << g;
+    for (int w = 0; w < 6; ++w) EXPECT_EQ(s.sim.wall_pos[w], a.wall_pos[w]);
+  }
+}
