@@ -23,9 +23,10 @@ void Simulation::plan_blocks(size_t n, int nt) {
   ThreadBalance& b = balance_;
   if (b.split.size() == (size_t)nt + 1 && b.split.back() == n) return;
   const size_t old_n = b.split.empty() ? 0 : b.split.back();
-  if (b.fixed.size() == (size_t)nt) {  // the given shares
-    double sum = 0;
-    for (double f : b.fixed) sum += std::max(f, 0.0);
+  double fixed_sum = 0;
+  for (double f : b.fixed) fixed_sum += std::max(f, 0.0);
+  if (b.fixed.size() == (size_t)nt && fixed_sum > 0) {  // the given shares
+    const double sum = fixed_sum;
     b.split.assign(nt + 1, 0);
     double acc = 0;
     for (int t = 0; t < nt; ++t) {
