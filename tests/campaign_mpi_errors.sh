@@ -34,11 +34,16 @@ sed 's/^directions = 2/directoins = 2/' good.toml > key.toml
 printf '[campaign]\nname = "h"\n[[state]\nname = "A"\n' > syntax.toml
 sed 's/checkpoint = "S.h5"/checkpoint = "none.h5"/; /^\[state.prepare\]/,/^seed/d' good.toml > state.toml
 
+# Open MPI's own hwloc says "[hwloc/linux] failed to find sysfs cpu topology directory ..." where /sys is not
+# mounted (the chroot of the fresh-machine check): its lines are the MPI library's account of the machine, not
+# crushprobe's output, and are dropped before the lines are counted (crushprobe never prints "[hwloc/").
+drop_mpi_env() { sed -i '/^\[hwloc\//d' "$1"; }
 # one_line NAME RC PATTERN ARGS...: mpirun -q -np 2 crushprobe ARGS prints exactly one line, matching PATTERN, exits RC.
 one_line() {
   local name=$1 want=$2 pat=$3 rc=0
   shift 3
   mpirun -q -np 2 --oversubscribe "$bin" "$@" > "$name.out" 2>&1 || rc=$?
+  drop_mpi_env "$name.out"
   [ "$rc" -eq "$want" ] || { cat "$name.out"; fail "$name: exit $rc, expected $want"; }
   [ "$(wc -l < "$name.out")" -eq 1 ] || { cat "$name.out"; fail "$name: $(wc -l < "$name.out") lines, expected 1"; }
   grep -Eq "$pat" "$name.out" || { cat "$name.out"; fail "$name: '$(cat "$name.out")' does not match '$pat'"; }
@@ -56,6 +61,7 @@ one_line schedule 2 "^crushprobe: error: --schedule: must be dynamic or static \
 mkdir -p out/results/S__base__a01__ref.csv
 rc=0
 mpirun -q -np 2 --oversubscribe "$bin" campaign good.toml --threads 1 > task.out 2>&1 || rc=$?
+drop_mpi_env task.out
 [ "$rc" -eq 2 ] || { cat task.out; fail "failed task: exit $rc, expected 2"; }
 [ "$(grep -c '^crushprobe:' task.out)" -eq 1 ] || { cat task.out; fail "failed task: not one error line"; }
 tail -1 task.out | grep -q "^crushprobe: error: good.toml: task S/base/a01/ref: .*cannot write task result" || { cat task.out; fail "failed task: last line"; }
@@ -65,6 +71,7 @@ echo "failed task: $(tail -1 task.out)"
 # Without -q: the line comes first; what follows is mpirun's report, never an MPI_Abort.
 rc=0
 mpirun -np 2 --oversubscribe "$bin" campaign key.toml > plain.out 2>&1 || rc=$?
+drop_mpi_env plain.out
 [ "$rc" -eq 2 ] || fail "without -q: exit $rc"
 head -1 plain.out | grep -q "^crushprobe: error: key.toml: line 11" || { cat plain.out; fail "without -q: first line"; }
 [ "$(grep -c '^crushprobe:' plain.out)" -eq 1 ] || { cat plain.out; fail "without -q: more than one error line"; }
