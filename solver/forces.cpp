@@ -3,6 +3,8 @@
 #include "solver/simulation.hpp"
 
 #include <algorithm>
+#include <bit>
+#include <cstdint>
 #include <cmath>
 #include <limits>
 #include <numeric>
@@ -164,38 +166,50 @@ void Simulation::forces_and_integrate(bool integrate, bool update_history) {
     {  // this thread's pairs: those owned by its block of grains, in chunks of owners, each summed over its
        // own pairs while the chunk's pair outputs are in L1
       std::vector<double>& out = scratch_[tid];
+      // Raw pointers in locals: the byte stores of the sliding flags may alias anything, and would otherwise
+      // make the compiler reload every vector's data pointer for each pair.
+      const uint32_t* const pst = pstart_.data();
+      const uint32_t* const pjq = pj_.data();
+      const uint32_t* const ins = inslot_.data();
+      const double* const rr = p.r.data();
+      InContrib* const pin = pin_.data();
+      double* const pov = pover_.data();
+      unsigned char* const psl = pslide_.data();
+      Vec3* const pf = p.f.data();
+      Vec3* const ptq = p.t.data();
       for (size_t gb = g0; gb < g1; gb += kOwnerChunk) {
         const size_t ge = std::min(g1, gb + kOwnerChunk);
-        out.resize(8 * (size_t)(pstart_[ge] - pstart_[gb]));
-        kernel(ka, pstart_[gb], pstart_[ge], out.data());
+        out.resize(8 * (size_t)(pst[ge] - pst[gb]));
+        kernel(ka, pst[gb], pst[ge], out.data());
+        const double* const o0 = out.data() - 8 * (size_t)pst[gb];
         for (size_t k = gb; k < ge; ++k) {
-          const double rk = p.r[k];
-          Vec3 Fo = Vec3::Zero(), To = Vec3::Zero();
-          for (uint32_t q = pstart_[k]; q < pstart_[k + 1]; ++q) {
-            const double* o = out.data() + 8 * (size_t)(q - pstart_[gb]);  // f[3], n x s[3], U, sliding
-            InContrib& in = pin_[inslot_[q]];  // the partner's side, stored where its gather reads in order
+          const double rk = rr[k];
+          double Fo[3] = {0.0, 0.0, 0.0}, To[3] = {0.0, 0.0, 0.0};
+          for (uint32_t q = pst[k]; q < pst[k + 1]; ++q) {
+            const double* o = o0 + 8 * (size_t)q;  // f[3], n x s[3], U, sliding
+            InContrib& in = pin[ins[q]];           // the partner's side, stored where its gather reads in order
             const double U = o[6];
-            pover_[q] = U;
-            pslide_[q] = o[7] != 0.0;
-            if (U <= 0) {
-              // Exact no-ops in the partner's sums F -= f, T += tj, whatever their signs: +0 and -0.
-              for (int c = 0; c < 3; ++c) {
-                in.f[c] = 0.0;
-                in.tj[c] = -0.0;
-              }
-              continue;
-            }
+            pov[q] = U;
+            psl[q] = o[7] != 0.0;
+            // A non-contact (U <= 0) without a branch (a sixth of the listed pairs, unpredictable): its outputs
+            // times w = 0 add +-0 to the owner's sums and store +-0 for the partner's F -= f, T += tj; times
+            // w = 1 they are the contact's, exactly. Exact no-ops: a sum started at +0 that only adds is never
+            // -0 (round to nearest), and x + (+-0) = x for any other x.
+            const double w = (double)(U > 0);
             const double li = rk - 0.5 * U;           // k is the owner
-            const double lj = p.r[pj_[q]] - 0.5 * U;  // the partner's branch length
+            const double lj = rr[pjq[q]] - 0.5 * U;  // the partner's branch length
             for (int c = 0; c < 3; ++c) {
-              Fo[c] += o[c];
-              To[c] -= li * o[3 + c];
-              in.f[c] = o[c];
-              in.tj[c] = -lj * o[3 + c];
+              const double f = o[c] * w, g = o[3 + c] * w;
+              const double ti = li * g;
+              const double tj = -lj * g;
+              Fo[c] += f;
+              To[c] -= ti;
+              in.f[c] = f;
+              in.tj[c] = tj;
             }
           }
-          p.f[k] = Fo;  // own-pair sums, completed by the gather below
-          p.t[k] = To;
+          pf[k] = Vec3(Fo[0], Fo[1], Fo[2]);  // own-pair sums, completed by the gather below
+          ptq[k] = Vec3(To[0], To[1], To[2]);
         }
       }
     }
@@ -218,33 +232,47 @@ void Simulation::forces_and_integrate(bool integrate, bool update_history) {
       wall_stiff[wl] = ksum;
     }
     double md2 = 0;
+    const uint32_t* const ist = instart_.data();
+    const InContrib* const pinc = pin_.data();
+    const uint32_t* const wgs = wgstart_.data();
+    const double* const wfn = wfn_.data();
+    const Vec3* const wf = wf_.data();
+    const Vec3* const wt = wt_.data();
+    const double* const ms = mass_.data();
+    const double* const iner = inertia_.data();
+    const Vec3* const xb = x_build_.data();
+    Vec3* const X = p.x.data();
+    Vec3* const Vv = p.v.data();
+    Vec3* const Wv = p.w.data();
+    Vec3* const Fk = p.f.data();
+    Vec3* const Tk = p.t.data();
     for (size_t k = g0; k < g1; ++k) {
       // Fixed order (see the header): incoming pairs, own pairs, gravity, walls 0..5.
       Vec3 F = Vec3::Zero(), T = Vec3::Zero();
-      for (uint32_t e = instart_[k]; e < instart_[k + 1]; ++e) {  // in order, written by the owners
-        const InContrib& in = pin_[e];
+      for (uint32_t e = ist[k]; e < ist[k + 1]; ++e) {  // in order, written by the owners
+        const InContrib& in = pinc[e];
         for (int c = 0; c < 3; ++c) {
           F[c] -= in.f[c];
           T[c] += in.tj[c];
         }
       }
-      F += p.f[k];
-      T += p.t[k];
-      if (gz != 0) F[2] -= mass_[k] / ds * gz;
-      for (uint32_t c = wgstart_[k]; c < wgstart_[k + 1]; ++c) {
-        if (wfn_[c] <= 0) continue;
-        F += wf_[c];
-        T += wt_[c];
+      F += Fk[k];
+      T += Tk[k];
+      if (gz != 0) F[2] -= ms[k] / ds * gz;
+      for (uint32_t c = wgs[k]; c < wgs[k + 1]; ++c) {
+        if (wfn[c] <= 0) continue;
+        F += wf[c];
+        T += wt[c];
       }
       if (ext) F += external_force(p.id[k], t_now);
-      p.f[k] = F;
-      p.t[k] = T;
+      Fk[k] = F;
+      Tk[k] = T;
       if (!integrate) continue;
-      if (delta != 0) cundall_damping(F, T, p.v[k], p.w[k], delta);
-      p.v[k] += (h / mass_[k]) * F;
-      p.w[k] += (h / inertia_[k]) * T;
-      p.x[k] += h * p.v[k];
-      md2 = std::max(md2, (p.x[k] - x_build_[k]).squaredNorm());
+      if (delta != 0) cundall_damping(F, T, Vv[k], Wv[k], delta);
+      Vv[k] += (h / ms[k]) * F;
+      Wv[k] += (h / iner[k]) * T;
+      X[k] += h * Vv[k];
+      md2 = std::max(md2, (X[k] - xb[k]).squaredNorm());
     }
     maxd2_of[tid].v = md2;
     if (balancing) busy_of[tid].s = (tb_arrive - tb_start) + (par::wtime() - tb_leave);
