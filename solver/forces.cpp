@@ -125,6 +125,19 @@ void Simulation::forces_and_integrate(bool integrate, bool update_history) {
                            p.mat.data(), wp_.data(), wall_pos.data(), wall_vel.data(), ws.nearer_only.data(),
                            ws.touch_at_zero.data(), whist, dt_, wf_.data(), wt_.data(), wfn_.data(), wkn_.data(),
                            wover_.data(), wtouch_.data(), wslide_.data(), energy ? wen_.data() : nullptr};
+  if (integrate && (hm_stamp_ != mass_stamp_ || hm_dt_ != dt_ || hm_.size() != n)) {
+    // The leapfrog's dt / m and dt / I, divided once per change of the masses or of dt, not per step.
+    hm_.resize(n);
+    hi_.resize(n);
+    for (size_t k = 0; k < n; ++k) {
+      hm_[k] = dt_ / mass_[k];
+      hi_[k] = dt_ / inertia_[k];
+    }
+    hm_stamp_ = mass_stamp_;
+    hm_dt_ = dt_;
+  }
+  const double* const hmk = hm_.data();
+  const double* const hik = hi_.data();
   const bool ext = (bool)external_force;
   const double t_now = time;
 #ifdef _OPENMP
@@ -239,7 +252,6 @@ void Simulation::forces_and_integrate(bool integrate, bool update_history) {
     const Vec3* const wf = wf_.data();
     const Vec3* const wt = wt_.data();
     const double* const ms = mass_.data();
-    const double* const iner = inertia_.data();
     const Vec3* const xb = x_build_.data();
     Vec3* const X = p.x.data();
     Vec3* const Vv = p.v.data();
@@ -269,8 +281,8 @@ void Simulation::forces_and_integrate(bool integrate, bool update_history) {
       Tk[k] = T;
       if (!integrate) continue;
       if (delta != 0) cundall_damping(F, T, Vv[k], Wv[k], delta);
-      Vv[k] += (h / ms[k]) * F;
-      Wv[k] += (h / iner[k]) * T;
+      Vv[k] += hmk[k] * F;  // (h / m) * F
+      Wv[k] += hik[k] * T;
       X[k] += h * Vv[k];
       md2 = std::max(md2, (X[k] - xb[k]).squaredNorm());
     }

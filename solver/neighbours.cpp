@@ -79,6 +79,7 @@ void Simulation::build_neighbours() {
   if (mass_.size() != n || topology_changed_ || sort_now) {  // grains added, removed or moved: recompute masses
     mass_.resize(n);
     inertia_.resize(n);
+    ++mass_stamp_;
     for (size_t k = 0; k < n; ++k) {
       const double m = grain_mass(k);
       mass_[k] = m;

@@ -194,6 +194,7 @@ void Simulation::init() {
   }
   mass_.resize(p.size());
   inertia_.resize(p.size());
+  ++mass_stamp_;
   double rmin = std::numeric_limits<double>::infinity(), rmin0 = rmin;
   for (size_t k = 0; k < p.size(); ++k) {
     const double m = grain_mass(k);

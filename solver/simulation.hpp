@@ -389,6 +389,10 @@ class Simulation {
   bool sorted_once_ = false;
 
   std::vector<double> mass_, inertia_;
+  uint64_t mass_stamp_ = 0;              // counts the recomputations of mass_ and inertia_
+  std::vector<double> hm_, hi_;          // dt / mass_, dt / inertia_ (the leapfrog's factors, same bits)
+  double hm_dt_ = 0;
+  uint64_t hm_stamp_ = ~uint64_t{0};
   std::vector<Vec3> x_build_;
   std::array<double, 6> wall_build_{};
   double skin_ = 0;
