@@ -48,7 +48,9 @@ thermo 1000
 run $steps
 EOI
 done
+rtt="$build/bench/line_round_trip"  # the phase of each repetition: the cache-line round trip between the 2 CPUs
 for rep in $(seq "$reps"); do
+  if [ -x "$rtt" ]; then "$rtt" 0 1 | awk -v r=$rep '{print r, "line_rtt", 0, $3}' >> "$work/rep.txt"; fi
   "$build/tests/crushprobe_lammps_compare" "$work/packing.data" "$steps" "$skin" $tl | awk -v r=$rep '{print; print r, $0 >> "'"$work/rep.txt"'"}' | tee -a "$work/cp.txt"
   for style in granular history; do for np in 1 2; do
     OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 mpirun --oversubscribe -np $np \
@@ -69,13 +71,13 @@ awk '{split($1" "$2,a," "); med[$1" "$2]=$4; best[$1" "$2]=$6}
     for (k in med) if (k ~ /^crushprobe_/) printf "crushprobe(1 thread) / %s = %.2f (medians), %.2f (bests)\n", k, med["crushprobe 1"]/med[k], best["crushprobe 1"]/best[k]}' \
   "$work/stats.txt" | sort
 # Paired: within each repetition (one phase of the machine), then the median over the repetitions.
-echo "per repetition (paired ratios, same minute): rep, crushprobe 1-thread rate, 2t/1t, 1t/granular 1r, 1t/history 1r, 2t/granular 2r, 2t/history 2r"
+echo "per repetition (paired ratios, same minute): rep, crushprobe 1-thread rate, 2t/1t, 1t/granular 1r, 1t/history 1r, 2t/granular 2r, 2t/history 2r, line round trip [ns] before the repetition"
 awk '{r[$1]=1; v[$1" "$2" "$3]=$4}
   END{n=0; for (k in r) n++
     for (i=1; i<=n; i++) {
       c1=v[i" crushprobe 1"]; c2=v[i" crushprobe 2"]
-      printf "%d %.4g %.3f %.3f %.3f %.3f %.3f\n", i, c1, c2/c1, c1/v[i" lammps_granular 1"], c1/v[i" lammps_history 1"],
-        c2/v[i" lammps_granular 2"], c2/v[i" lammps_history 2"]
+      printf "%d %.4g %.3f %.3f %.3f %.3f %.3f %s\n", i, c1, c2/c1, c1/v[i" lammps_granular 1"], c1/v[i" lammps_history 1"],
+        c2/v[i" lammps_granular 2"], c2/v[i" lammps_history 2"], (i" line_rtt 0" in v) ? v[i" line_rtt 0"] : "-"
     }}' "$work/rep.txt" | tee "$work/paired.txt"
 for col in 3 4 5 6 7; do
   awk -v c=$col '{print $c}' "$work/paired.txt" | sort -g | awk -v c=$col '{a[NR]=$1}
