@@ -29,21 +29,21 @@ with open(os.path.join(here, "prep_times.csv")) as f:
         chains.setdefault(row["chain"], 0.0)
         chains[row["chain"]] += float(row["seconds"])
         measured_prep += row["kind"] == "measured"
-tasks, per_level = [], {}
+last = {}  # a task computed again (a superseded result, RUN.md) counts with its last duration
 with open(os.path.join(here, "task_durations.csv")) as f:
     for row in csv.DictReader(f):
-        sec = float(row["seconds"])
-        tasks.append((sec, row["key"]))
-        lvl = row["key"][0]
-        per_level[lvl] = per_level.get(lvl, 0.0) + sec
+        last[row["key"]] = float(row["seconds"])
+tasks, per_level = [(sec, key) for key, sec in last.items()], {}
+for sec, key in tasks:
+    per_level[key[0]] = per_level.get(key[0], 0.0) + sec
 prep = dispatch([(s, c) for c, s in chains.items()], ranks)
 print(f"preparation: {len(chains)} chains on {ranks} ranks, ranks done at " + ", ".join(f"{t:.0f} s" for t in prep)
       + f" ({measured_prep} of the states' times measured, the rest estimated: prep_times.csv)")
-# The probes start when the last chain is done (the campaign prepares every state before its first probe).
+# Assumed: the probes start when the last chain is done (an upper bound if a rank may probe while the other prepares).
 t0 = max(prep)
 done = dispatch(tasks, ranks, [t0] * ranks)
 longest = max(tasks)
 print(f"probes: {len(tasks)} tasks, {sum(s for s, _ in tasks):.0f} s of 1-thread work ("
       + ", ".join(f"level {k} {v:.0f} s" for k, v in sorted(per_level.items())) + f"); longest {longest[1]} {longest[0]:.0f} s")
 print(f"whole campaign on {ranks} ranks: ranks done at " + ", ".join(f"{t:.0f} s" for t in done)
-      + f"; wall-clock {max(done):.0f} s = {max(done) / 3600:.2f} h; ranks {100 * (max(done) - min(done)) / max(done):.2f} % apart")
+      + f"; wall-clock {max(done):.0f} s = {max(done) / 3600:.2f} h; ranks {max(done) - min(done):.1f} s ({100 * (max(done) - min(done)) / max(done):.2f} %) apart")
