@@ -168,12 +168,13 @@ def save_png(fig, path, metadata=None, dpi=130):
 
 def power_label(ax, which, label):
     """Axis label with the power of ten written in it ("Δε_z [×10⁻³]") instead of matplotlib's offset text in the
-    corner; call after the limits are final. Leaves the label alone for values of order one."""
+    corner; call after the limits are final. Leaves the label alone for values from 0.1 to 999 (ticks of up to
+    three digits); from 1e-2 down the ticks would need four or more ("-0.0075") and crowd the axis."""
     lo, hi = ax.get_xlim() if which == "x" else ax.get_ylim()
     m = max(abs(lo), abs(hi))
     n = int(math.floor(math.log10(m))) if m > 0 else 0
     axis = ax.xaxis if which == "x" else ax.yaxis
-    if -2 <= n <= 2:
+    if -1 <= n <= 2:
         axis.set_label_text(label)
         return
     axis.set_major_formatter(matplotlib_ticker().FuncFormatter(lambda v, _: f"{v / 10 ** n:g}"))

@@ -56,3 +56,13 @@ labels = [l.get_label() for l in ax.get_lines()]
 assert "faulted probe (1): alpha = 120 deg" in labels, labels
 assert "flagged probe (1)" in labels, labels  # the 240-deg probe, not equilibrated; the faulted one is not drawn
 print("ok: a faulted probe is named in the legend, the flagged ones drawn")
+
+# Axis labels: strains of order 1e-2 (a probe cut at 1 % strain) get the power in the label, not "0.0075" ticks.
+fig, ax = plt.subplots()
+ax.set_xlim(-0.0105, 0.0105)
+ax.set_ylim(-0.5, 0.5)
+figlib.power_label(ax, "x", "de")
+figlib.power_label(ax, "y", "q")
+assert ax.get_xlabel() == "de [×10$^{-2}$]", ax.get_xlabel()
+assert ax.get_ylabel() == "q", ax.get_ylabel()  # values of order 0.1-1: plain ticks
+print("ok: power of ten in the axis label from 1e-2 down")
