@@ -3,7 +3,6 @@
 #include "solver/simulation.hpp"
 
 #include <algorithm>
-#include <bit>
 #include <cstdint>
 #include <cmath>
 #include <limits>
