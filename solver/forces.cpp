@@ -177,7 +177,7 @@ void Simulation::forces_and_integrate(bool integrate, bool update_history) {
     if ((size_t)nt != maxt) par::block_of(n, tid, nt, g0, g1);  // a smaller team than planned (never by default)
     {  // this thread's pairs: those owned by its block of grains, in chunks of owners, each summed over its
        // own pairs while the chunk's pair outputs are in L1
-      std::vector<double>& out = scratch_[tid];
+      std::vector<double>& out = scratch_[tid].v;
       // Raw pointers in locals: the byte stores of the sliding flags may alias anything, and would otherwise
       // make the compiler reload every vector's data pointer for each pair.
       const uint32_t* const pst = pstart_.data();
@@ -226,7 +226,7 @@ void Simulation::forces_and_integrate(bool integrate, bool update_history) {
       }
     }
     if (pt) lap(pt->pairs);
-    if (g1 > g0) wall_loop(wka, wgstart_[g0], wgstart_[g1], wscratch_[tid]);  // this block's wall entries
+    if (g1 > g0) wall_loop(wka, wgstart_[g0], wgstart_[g1], wscratch_[tid].v);  // this block's wall entries
     if (pt) lap(pt->walls);
     const double tb_arrive = balancing ? par::wtime() : 0;
 #pragma omp barrier  // every pair and wall force is known

@@ -408,7 +408,11 @@ class Simulation {
   std::vector<InContrib> pin_;
   std::vector<uint32_t> inslot_;  // pair -> its entry in the partner's incoming list
   std::vector<double> pover_;     // overlap of each pair (0: not in contact)
-  std::vector<std::vector<double>> scratch_;  // per thread: the pair loop's outputs for one chunk of owners
+  // Per-thread scratch, one cache line apart: the vectors' headers are written (resize) once per chunk of owners,
+  // and two threads' headers on one line cost a line round trip between the cores each time (~600 ns in this
+  // VM's slow phase, bench/README.md).
+  struct alignas(64) ThreadScratch { std::vector<double> v; };
+  std::vector<ThreadScratch> scratch_;  // per thread: the pair loop's outputs for one chunk of owners
   Vec3 pair_force(size_t q) const { const InContrib& c = pin_[inslot_[q]]; return Vec3(c.f[0], c.f[1], c.f[2]); }
   std::vector<unsigned char> pslide_;
   // Incoming lists: for particle k, the pairs it is the partner of, sorted by owner id (owner = lower id).
@@ -425,7 +429,7 @@ class Simulation {
   std::vector<double> wfn_, wkn_, wover_;
   std::vector<unsigned char> wtouch_, wslide_;  // in contact (also at U = 0 with touch_at_zero); sliding
   std::vector<uint32_t> wgstart_;
-  std::vector<std::vector<double>> wscratch_;  // per thread: the wall loop's histories and flags
+  std::vector<ThreadScratch> wscratch_;  // per thread: the wall loop's histories and flags
   // Pending histories to import on the next build (restart / topology change).
   std::vector<PairHistory> pending_;
   bool have_pending_ = false;
