@@ -79,6 +79,17 @@ void Simulation::rebalance_blocks(size_t n) {
   b.steps = 0;
 }
 
+// Takes the cache lines of grains [a, b) of x, v and w for writing before the leapfrog writes them: one store
+// per line, of the value already there. On 2 threads in this VM's slow phase (bench/README.md) the leapfrog's
+// own stores, spread among its arithmetic, wait for these lines about twice as long as a run of bare stores
+// does (gather + integrate 75-83 -> 49-57 us/step, the sweep 8-13 us; measured, 17 Dec). Only this thread
+// reads or writes these grains' x, v, w between the barrier and the end of the step, and each value is stored
+// unchanged: no effect on any result. (prefetchw instead: no gain measured.)
+static void claim_for_writing(Vec3* first, size_t count) {
+  double* const e = first->data() + 3 * count;  // (a Vec3 is 3 contiguous doubles: static_assert below)
+  for (volatile double* d = first->data(); d < e; d += 8) *d = *d;
+}
+
 void Simulation::forces_and_integrate(bool integrate, bool update_history) {
   StepProfile* const prof = profile;
   const double tb0 = prof ? par::wtime() : 0;
@@ -232,6 +243,8 @@ void Simulation::forces_and_integrate(bool integrate, bool update_history) {
 #pragma omp barrier  // every pair and wall force is known
     const double tb_leave = balancing ? par::wtime() : 0;
     if (pt) lap(pt->barrier);
+    if (integrate && nt > 1)  // (counted with the gather)
+      for (Vec3* a : {p.x.data(), p.v.data(), p.w.data()}) claim_for_writing(a + g0, g1 - g0);
     // The wall sums, each in its fixed (id) order, walls dealt round the threads: bit-identical for any count.
     for (int wl = tid; wl < 6; wl += nt) {
       double fsum = 0, ksum = 0;
