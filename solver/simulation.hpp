@@ -295,6 +295,16 @@ class Simulation {
     for (size_t k = 0; k < pi_.size(); ++k)
       if (pover_[k] > 0) fn(ContactView{pi_[k], pj_[k], pair_force(k), pover_[k], pshear_[k], pslide_[k] != 0});
   }
+  // The contacts of which grains [k0, k1) are the partner: fn(owner, partner, force on the owner), each contact
+  // once over all grains. Read in the order the partner contributions are stored (sequential), not by pair.
+  // Valid while contact_lists_valid().
+  template <class F> void for_each_contact_by_partner(size_t k0, size_t k1, F&& fn) const {
+    for (size_t k = k0; k < k1; ++k)
+      for (uint32_t e = instart_[k]; e < instart_[k + 1]; ++e) {
+        const uint32_t q = inpair_[e];
+        if (pover_[q] > 0) fn((size_t)pi_[q], k, Vec3(pin_[e].f[0], pin_[e].f[1], pin_[e].f[2]));  // inslot_[q] == e
+      }
+  }
   // The contacts of grain k alone, in a fixed order (incoming pairs by owner id, then its own pairs by
   // partner id; ContactView.i is always the owner), and its wall contacts (walls 0..5). Lets a hook work per
   // grain in parallel without races. Valid while contact_lists_valid().

@@ -395,3 +395,33 @@ TEST(SplitBranching, DeletionNeverOverloadsAndTheHoldOnlyAddsFailures) {
     EXPECT_GE(dy[k].others_failing_window, dy[k].others_failing);  // the hold's first scan is the static one
   }
 }
+
+// The step hook's one-pass test (failing_contacts: each pair's normal force once, split among threads) finds
+// exactly the grains, contacts and values of worst_contacts(sim, true), on 1 and 2 threads, with and without the
+// wall contacts; weak grains so that many contacts fail at 1 MPa. Exact equality: the same expressions.
+TEST(CrushModel, FailingContactsAreTheWorstContactsThatFail) {
+  for (bool walls : {true, false})
+    for (int threads : {1, 2}) {
+      Simulation sim = confined();
+      sim.set_threads(threads);
+      sim.compute_forces();
+      CrushParams prm = oedometric_params();
+      prm.sigma_lim0 = 2e8;
+      prm.walls_crush = walls;
+      const CrushModel cm(prm);
+      cm.assign_strengths(sim);
+      const std::vector<CrushModel::Worst> dense = cm.worst_contacts(sim, true);
+      const auto sparse = cm.failing_contacts(sim);
+      std::vector<std::pair<size_t, CrushModel::Worst>> want;
+      for (size_t k = 0; k < dense.size(); ++k)
+        if (dense[k].ratio > 0) want.push_back({k, dense[k]});
+      ASSERT_GT(want.size(), 10u) << "too few failing grains for the test to mean anything";
+      ASSERT_EQ(sparse.size(), want.size()) << "walls " << walls << ", threads " << threads;
+      for (size_t e = 0; e < want.size(); ++e) {
+        EXPECT_EQ(sparse[e].first, want[e].first);
+        EXPECT_EQ(sparse[e].second.ratio, want[e].second.ratio);
+        EXPECT_EQ(sparse[e].second.force, want[e].second.force);
+        EXPECT_EQ(sparse[e].second.limit, want[e].second.limit);
+      }
+    }
+}

@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "solver/crushing/criterion.hpp"
+#include "solver/parallel.hpp"
 
 namespace cp {
 
@@ -44,12 +45,9 @@ void CrushModel::after_step(Simulation& sim) {
     assigned_ = true;
   }
   if (sim.step_count % prm_.check_interval != 0) return;
-  const std::vector<Worst> worst = worst_contacts(sim, true);
   const Particles& p = sim.p;
-  const size_t n = p.size();
   std::vector<Candidate> cand;
-  for (size_t k = 0; k < n; ++k)
-    if (worst[k].ratio > 0) cand.push_back({p.id[k], k, worst[k].force, worst[k].limit});
+  for (const auto& [k, w] : failing_contacts(sim)) cand.push_back({p.id[k], k, w.force, w.limit});
   if (cand.empty()) return;
   if (cand.size() > prm_.max_breaks_per_step) {
     std::sort(cand.begin(), cand.end(), [](const Candidate& a, const Candidate& b) {
@@ -107,6 +105,74 @@ std::vector<CrushModel::Worst> CrushModel::worst_contacts(const Simulation& sim,
       });
   }
   return worst;
+}
+
+std::vector<std::pair<size_t, CrushModel::Worst>> CrushModel::failing_contacts(const Simulation& sim) const {
+  // The same expressions as worst_contacts (pair_test, wall_test), evaluated in the same order: the same bits.
+  const Particles& p = sim.p;
+  using Entry = std::pair<size_t, Worst>;
+  if (!sim.contact_lists_valid()) {  // (no incoming lists for this particle set yet): the dense test
+    const std::vector<Worst> w = worst_contacts(sim, true);
+    std::vector<Entry> out;
+    for (size_t k = 0; k < w.size(); ++k)
+      if (w[k].ratio > 0) out.push_back({k, w[k]});
+    return out;
+  }
+  const size_t nm = sim.materials.size();
+  std::vector<double> ep(nm * nm);  // E' of each pair of materials (eq 7)
+  for (size_t a = 0; a < nm; ++a)
+    for (size_t b = 0; b < nm; ++b) ep[a * nm + b] = CrushCriterion::e_prime(sim.materials[a], sim.materials[b]);
+  const double dmin = prm_.min_diameter;
+  auto test = [&](std::vector<Entry>& out, size_t k, double F, double rp, double e) {
+    if (!(2 * p.r[k] >= dmin)) return;  // too fine to crush
+    const double lim = CrushCriterion::limit_force(p.strength[k], rp, e);
+    if (F >= lim) out.push_back({k, Worst{F / lim, F, lim}});
+  };
+  auto pairs = [&](std::vector<Entry>& out, size_t k0, size_t k1) {
+    sim.for_each_contact_by_partner(k0, k1, [&](size_t i, size_t j, const Vec3& force) {
+      const Vec3 nrm = (p.x[i] - p.x[j]).normalized();
+      const double F = force.dot(nrm);
+      if (!(F > 0)) return;
+      const double rp = CrushCriterion::r_prime(p.r[i], p.r[j]);
+      const double e = ep[(size_t)p.mat[i] * nm + (size_t)p.mat[j]];
+      test(out, i, F, rp, e);
+      test(out, j, F, rp, e);
+    });
+  };
+  const size_t n = p.size();
+  std::vector<Entry> found;
+#ifdef _OPENMP
+  const int nt = sim.prm.threads > 1 ? sim.prm.threads : 1;
+#else
+  const int nt = 1;
+#endif
+  if (nt > 1) {
+    std::vector<std::vector<Entry>> part(nt);
+#pragma omp parallel num_threads(nt)
+    {
+      const size_t t = (size_t)par::thread_id(), m = (size_t)par::thread_count();
+      pairs(part[t], n * t / m, n * (t + 1) / m);
+    }
+    for (const std::vector<Entry>& v : part) found.insert(found.end(), v.begin(), v.end());
+  } else {
+    pairs(found, 0, n);
+  }
+  if (prm_.walls_crush)
+    sim.for_each_wall_contact([&](const Simulation::WallContactView& c) {
+      if (!(c.fn > 0)) return;
+      const double e = CrushCriterion::e_prime_wall(sim.materials[p.mat[c.i]], sim.wall_material);
+      test(found, c.i, c.fn, p.r[c.i], e);
+    });
+  // Per grain the largest (ratio, force, limit) in worst_contacts' total order: the same in any order found.
+  auto worse = [](const Worst& a, const Worst& b) {
+    return a.ratio > b.ratio || (a.ratio == b.ratio && (a.force > b.force || (a.force == b.force && a.limit > b.limit)));
+  };
+  std::sort(found.begin(), found.end(), [&](const Entry& a, const Entry& b) {
+    return a.first != b.first ? a.first < b.first : worse(a.second, b.second);
+  });
+  found.erase(std::unique(found.begin(), found.end(), [](const Entry& a, const Entry& b) { return a.first == b.first; }),
+              found.end());
+  return found;
 }
 
 size_t CrushModel::break_grains(Simulation& sim, const std::vector<uint64_t>& ids) {

@@ -92,6 +92,10 @@ class CrushModel : public StepHook {
   // (the step hook's test; ratio 0 then means "intact"). Grains finer than min_diameter get ratio 0.
   struct Worst { double ratio = 0, force = 0, limit = 0; };
   std::vector<Worst> worst_contacts(const Simulation& sim, bool only_failing) const;
+  // The grains with a failing contact (F >= F_lim) and their worst one, by ascending grain index: the entries
+  // of worst_contacts(sim, true) with ratio > 0, found in one pass over the contacts (each pair's normal force
+  // computed once for both grains, E' once per pair of materials), split among the threads. The step hook's test.
+  std::vector<std::pair<size_t, Worst>> failing_contacts(const Simulation& sim) const;
   uint64_t event_count() const override { return total_events_; }
   std::vector<double> saved_state() const override { return save(); }
   // Break the grains with these ids now, whatever their strength (the "pure crushing" probe, paper §4.3).
