@@ -4,12 +4,18 @@
 
 #include <algorithm>
 #include <cstdint>
+#include <cstring>
 #include <cmath>
 #include <limits>
 #include <numeric>
+#include <type_traits>
 
 #include "solver/damping.hpp"
 #include "solver/parallel.hpp"
+
+#ifdef __SSE2__
+#include <immintrin.h>
+#endif
 
 namespace cp {
 
@@ -90,6 +96,42 @@ static void claim_for_writing(Vec3* first, size_t count) {
   for (volatile double* d = first->data(); d < e; d += 8) *d = *d;
 }
 
+// An outbox entry written with streaming (non-temporal) stores: the line goes to memory without first being
+// fetched from the receiving core, which read it in the last step (the round trip that made the pairs beside the
+// block boundary 1.5-2x slower per grain on 2 threads; bench/README.md). The receiver reads it after the barrier.
+void Simulation::post(Outbox& ob, const InContrib& c, uint32_t slot) {
+  if (ob.count == ob.e.size()) ob.e.resize(std::max<size_t>(256, 2 * ob.e.size()));
+  OutEntry* const d = &ob.e[ob.count++];
+#ifdef __SSE2__
+  double v[8];
+  std::memcpy(v, c.f, 3 * sizeof(double));
+  std::memcpy(v + 3, c.tj, 3 * sizeof(double));
+  const uint64_t s[2] = {slot, 0};
+  std::memcpy(v + 6, s, sizeof s);
+  double* const o = reinterpret_cast<double*>(d);
+  for (int k = 0; k < 8; k += 2) _mm_stream_pd(o + k, _mm_loadu_pd(v + k));
+#else
+  d->c = c;
+  d->slot = slot;
+#endif
+}
+
+void Simulation::stream_wall_sums(WallSum* to, const double* fn, const double* kn, size_t c0, size_t c1) {
+  for (size_t c = c0; c < c1; ++c) {
+#ifdef __SSE2__
+    _mm_stream_pd(&to[c].fn, _mm_set_pd(kn[c], fn[c]));  // (low lane: fn)
+#else
+    to[c] = WallSum{fn[c], kn[c]};
+#endif
+  }
+}
+
+void Simulation::stream_fence() {
+#ifdef __SSE2__
+  _mm_sfence();
+#endif
+}
+
 void Simulation::forces_and_integrate(bool integrate, bool update_history) {
   StepProfile* const prof = profile;
   const double tb0 = prof ? par::wtime() : 0;
@@ -157,6 +199,10 @@ void Simulation::forces_and_integrate(bool integrate, bool update_history) {
 #endif
   scratch_.resize(maxt);
   wscratch_.resize(maxt);
+  if (maxt > 1) {
+    outbox_.resize(maxt * maxt);
+    wfk_.resize(wk_.size());
+  }
   // The region's team (omp_get_max_threads(): what the next region gets, no dynamic adjustment) and its blocks.
   plan_blocks(n, (int)maxt);
   const size_t* const split = balance_.split.data();
@@ -200,59 +246,106 @@ void Simulation::forces_and_integrate(bool integrate, bool update_history) {
       unsigned char* const psl = pslide_.data();
       Vec3* const pf = p.f.data();
       Vec3* const ptq = p.t.data();
-      for (size_t gb = g0; gb < g1; gb += kOwnerChunk) {
-        const size_t ge = std::min(g1, gb + kOwnerChunk);
-        out.resize(8 * (size_t)(pst[ge] - pst[gb]));
-        kernel(ka, pst[gb], pst[ge], out.data());
-        const double* const o0 = out.data() - 8 * (size_t)pst[gb];
-        for (size_t k = gb; k < ge; ++k) {
-          const double rk = rr[k];
-          double Fo[3] = {0.0, 0.0, 0.0}, To[3] = {0.0, 0.0, 0.0};
-          for (uint32_t q = pst[k]; q < pst[k + 1]; ++q) {
-            const double* o = o0 + 8 * (size_t)q;  // f[3], n x s[3], U, sliding
-            InContrib& in = pin[ins[q]];           // the partner's side, stored where its gather reads in order
-            const double U = o[6];
-            pov[q] = U;
-            psl[q] = o[7] != 0.0;
-            // A non-contact (U <= 0) without a branch (a sixth of the listed pairs, unpredictable): its outputs
-            // times w = 0 add +-0 to the owner's sums and store +-0 for the partner's F -= f, T += tj; times
-            // w = 1 they are the contact's, exactly. Exact no-ops: a sum started at +0 that only adds is never
-            // -0 (round to nearest), and x + (+-0) = x for any other x.
-            const double w = (double)(U > 0);
-            const double li = rk - 0.5 * U;           // k is the owner
-            const double lj = rr[pjq[q]] - 0.5 * U;  // the partner's branch length
-            for (int c = 0; c < 3; ++c) {
-              const double f = o[c] * w, g = o[3 + c] * w;
-              const double ti = li * g;
-              const double tj = -lj * g;
-              Fo[c] += f;
-              To[c] -= ti;
-              in.f[c] = f;
-              in.tj[c] = tj;
-            }
-          }
-          pf[k] = Vec3(Fo[0], Fo[1], Fo[2]);  // own-pair sums, completed by the gather below
-          ptq[k] = Vec3(To[0], To[1], To[2]);
+      // The block of the thread that gathers grain j (only asked for a j outside this thread's block).
+      auto receiver = [&](uint32_t j) -> int {
+        if ((size_t)nt == maxt) return (int)(std::upper_bound(split, split + nt + 1, (size_t)j) - split) - 1;
+        for (int r = 0; r + 1 < nt; ++r) {  // a smaller team than planned: par::block_of's blocks
+          size_t lo, hi;
+          par::block_of(n, r, nt, lo, hi);
+          if (j < hi) return r;
         }
+        return nt - 1;
+      };
+      Outbox* const obx = nt > 1 ? outbox_.data() + (size_t)tid * maxt : nullptr;
+      if (obx)
+        for (int r = 0; r < nt; ++r) obx[r].count = 0;
+      // kOut (2+ threads): a pair whose partner another thread gathers leaves its contribution in that thread's
+      // outbox instead of in pin_ (a compile-time switch: the 1-thread loop stays as lean as before).
+      auto owner_loop = [&](auto out_on) {
+        constexpr bool kOut = decltype(out_on)::value;
+        for (size_t gb = g0; gb < g1; gb += kOwnerChunk) {
+          const size_t ge = std::min(g1, gb + kOwnerChunk);
+          out.resize(8 * (size_t)(pst[ge] - pst[gb]));
+          kernel(ka, pst[gb], pst[ge], out.data());
+          const double* const o0 = out.data() - 8 * (size_t)pst[gb];
+          for (size_t k = gb; k < ge; ++k) {
+            const double rk = rr[k];
+            double Fo[3] = {0.0, 0.0, 0.0}, To[3] = {0.0, 0.0, 0.0};
+            for (uint32_t q = pst[k]; q < pst[k + 1]; ++q) {
+              const double* o = o0 + 8 * (size_t)q;  // f[3], n x s[3], U, sliding
+              const uint32_t j = pjq[q];
+              InContrib* in = &pin[ins[q]];  // the partner's side, stored where its gather reads in order
+              InContrib away;
+              if constexpr (kOut)
+                if (j < g0 || j >= g1) in = &away;  // the partner's gather runs on another thread: to its outbox
+              const double U = o[6];
+              pov[q] = U;
+              psl[q] = o[7] != 0.0;
+              // A non-contact (U <= 0) without a branch (a sixth of the listed pairs, unpredictable): its outputs
+              // times w = 0 add +-0 to the owner's sums and store +-0 for the partner's F -= f, T += tj; times
+              // w = 1 they are the contact's, exactly. Exact no-ops: a sum started at +0 that only adds is never
+              // -0 (round to nearest), and x + (+-0) = x for any other x.
+              const double w = (double)(U > 0);
+              const double li = rk - 0.5 * U;     // k is the owner
+              const double lj = rr[j] - 0.5 * U;  // the partner's branch length
+              for (int c = 0; c < 3; ++c) {
+                const double f = o[c] * w, g = o[3 + c] * w;
+                const double ti = li * g;
+                const double tj = -lj * g;
+                Fo[c] += f;
+                To[c] -= ti;
+                in->f[c] = f;
+                in->tj[c] = tj;
+              }
+              if constexpr (kOut)
+                if (in == &away) post(obx[receiver(j)], away, ins[q]);
+            }
+            pf[k] = Vec3(Fo[0], Fo[1], Fo[2]);  // own-pair sums, completed by the gather below
+            ptq[k] = Vec3(To[0], To[1], To[2]);
+          }
+        }
+      };
+      if (obx) {
+        owner_loop(std::true_type{});
+      } else {
+        owner_loop(std::false_type{});
       }
     }
     if (pt) lap(pt->pairs);
     if (g1 > g0) wall_loop(wka, wgstart_[g0], wgstart_[g1], wscratch_[tid].v);  // this block's wall entries
+    if (nt > 1) {
+      stream_wall_sums(wfk_.data(), wfn_.data(), wkn_.data(), wgstart_[g0], wgstart_[g1]);
+      stream_fence();  // this thread's streamed outbox entries and wall sums visible before the barrier
+    }
     if (pt) lap(pt->walls);
     const double tb_arrive = balancing ? par::wtime() : 0;
 #pragma omp barrier  // every pair and wall force is known
     const double tb_leave = balancing ? par::wtime() : 0;
     if (pt) lap(pt->barrier);
+    if (nt > 1)  // the other threads' contributions to this block's grains, into their slots (any order)
+      for (int src = 0; src < nt; ++src) {
+        if (src == tid) continue;
+        const Outbox& ob = outbox_[(size_t)src * maxt + tid];
+        InContrib* const pin = pin_.data();
+        for (size_t i = 0; i < ob.count; ++i) pin[ob.e[i].slot] = ob.e[i].c;
+      }
     if (integrate && nt > 1)  // (counted with the gather)
       for (Vec3* a : {p.x.data(), p.v.data(), p.w.data()}) claim_for_writing(a + g0, g1 - g0);
     // The wall sums, each in its fixed (id) order, walls dealt round the threads: bit-identical for any count.
     for (int wl = tid; wl < 6; wl += nt) {
       double fsum = 0, ksum = 0;
-      for (size_t e = wofs_[wl]; e < wofs_[wl + 1]; ++e) {
-        const uint32_t c = wsum_[e];
-        fsum += wfn_[c];
-        ksum += wkn_[c];
-      }
+      if (nt > 1)
+        for (size_t e = wofs_[wl]; e < wofs_[wl + 1]; ++e) {
+          const WallSum& c = wfk_[wsum_[e]];
+          fsum += c.fn;
+          ksum += c.kn;
+        }
+      else
+        for (size_t e = wofs_[wl]; e < wofs_[wl + 1]; ++e) {
+          const uint32_t c = wsum_[e];
+          fsum += wfn_[c];
+          ksum += wkn_[c];
+        }
       wall_force[wl] = fsum;
       wall_stiff[wl] = ksum;
     }
@@ -293,10 +386,14 @@ void Simulation::forces_and_integrate(bool integrate, bool update_history) {
       Tk[k] = T;
       if (!integrate) continue;
       if (delta != 0) cundall_damping(F, T, Vv[k], Wv[k], delta);
-      Vv[k] += hmk[k] * F;  // (h / m) * F
-      Wv[k] += hik[k] * T;
-      X[k] += h * Vv[k];
-      md2 = std::max(md2, (X[k] - xb[k]).squaredNorm());
+      // Through locals: the stores of v and w would otherwise make the compiler load them back for x and md2.
+      const Vec3 vk = Vv[k] + hmk[k] * F;  // (h / m) * F
+      const Vec3 wk = Wv[k] + hik[k] * T;
+      const Vec3 xk = X[k] + h * vk;
+      Vv[k] = vk;
+      Wv[k] = wk;
+      X[k] = xk;
+      md2 = std::max(md2, (xk - xb[k]).squaredNorm());
     }
     maxd2_of[tid].v = md2;
     if (balancing) busy_of[tid].s = (tb_arrive - tb_start) + (par::wtime() - tb_leave);

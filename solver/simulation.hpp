@@ -423,6 +423,14 @@ class Simulation {
   // VM's slow phase, bench/README.md).
   struct alignas(64) ThreadScratch { std::vector<double> v; };
   std::vector<ThreadScratch> scratch_;  // per thread: the pair loop's outputs for one chunk of owners
+  // Per (writer thread, receiving thread): the partner contributions of the writer's pairs whose partner lies in
+  // the receiver's block, with their slots in pin_; the receiver copies them into pin_ after the barrier. So no
+  // line of pin_ is written by two threads in the pair phase (bench/README.md, issue 14's outbox).
+  struct alignas(64) OutEntry { InContrib c; uint64_t slot, pad; };  // one cache line, written whole
+  struct alignas(64) Outbox { std::vector<OutEntry> e; size_t count = 0; };
+  std::vector<Outbox> outbox_;  // [writer * team + receiver]
+  static void post(Outbox& ob, const InContrib& c, uint32_t slot);
+  static void stream_fence();
   Vec3 pair_force(size_t q) const { const InContrib& c = pin_[inslot_[q]]; return Vec3(c.f[0], c.f[1], c.f[2]); }
   std::vector<unsigned char> pslide_;
   // Incoming lists: for particle k, the pairs it is the partner of, sorted by owner id (owner = lower id).
@@ -437,6 +445,11 @@ class Simulation {
   std::vector<unsigned char> wwl_;    // wall of each entry
   std::vector<Vec3> wf_, wt_;
   std::vector<double> wfn_, wkn_, wover_;
+  // On 2+ threads, each entry's (normal force, normal stiffness) again, streamed by its grain's thread for the
+  // wall sums after the barrier: the wall loop's own lines are then never read by another thread (bench/README.md).
+  struct WallSum { double fn, kn; };
+  std::vector<WallSum> wfk_;
+  static void stream_wall_sums(WallSum* to, const double* fn, const double* kn, size_t c0, size_t c1);
   std::vector<unsigned char> wtouch_, wslide_;  // in contact (also at U = 0 with touch_at_zero); sliding
   std::vector<uint32_t> wgstart_;
   std::vector<ThreadScratch> wscratch_;  // per thread: the wall loop's histories and flags
