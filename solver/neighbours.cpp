@@ -14,6 +14,14 @@ namespace cp {
 std::vector<Simulation::PairHistory> Simulation::export_pair_histories() const {
   if (have_pending_ && pi_.empty()) return pending_;
   std::vector<PairHistory> h;
+  if (carried_) {  // grains replaced since the last build: its lists, less the pairs of removed grains
+    for (size_t i = 0; i + 1 < carried_start_.size(); ++i)
+      for (uint32_t q = carried_start_[i]; q < carried_start_[i + 1]; ++q) {
+        const uint32_t j = carried_j_[q];
+        if (carried_shear_[q].squaredNorm() == 0.0 || !built_alive_[i] || !built_alive_[j]) continue;
+        h.push_back({build_ids_[i], build_ids_[j], carried_shear_[q]});
+      }
+  }
   for (size_t k = 0; k < pi_.size(); ++k) {
     if (pshear_[k].squaredNorm() == 0.0) continue;
     // Ids as they were when the list was built: valid even after grains were added or removed since.
@@ -34,6 +42,12 @@ void Simulation::import_pair_histories(const std::vector<PairHistory>& h) {
   have_pending_ = true;
   pi_.clear();
   need_rebuild_ = true;
+  prev_valid_ = false;  // the histories now come by id
+  carried_ = false;
+}
+
+bool Simulation::prev_map_usable() const {
+  return prev_valid_ && !have_pending_ && prev_index_.size() == p.size() && built_alive_.size() == build_ids_.size();
 }
 
 // Cells of twice the largest radius, ordered z-major, so contiguous blocks of particles are slabs in z.
@@ -56,21 +70,35 @@ void Simulation::spatial_sort() {
   std::iota(order.begin(), order.end(), 0u);
   std::sort(order.begin(), order.end(), [&](uint32_t a, uint32_t b) { return key[a] < key[b]; });
   p.permute(order);
+  if (prev_valid_ && prev_index_.size() == n) {  // grain q was grain order[q]
+    std::vector<uint32_t> prev(n);
+    for (size_t q = 0; q < n; ++q) prev[q] = prev_index_[order[q]];
+    prev_index_.swap(prev);
+  } else {
+    prev_valid_ = false;
+  }
 }
 
 void Simulation::build_neighbours() {
   const size_t n = p.size();
   const bool sort_now = prm.sort_interval > 0 && n > 1 && (!sorted_once_ || builds_since_sort_ + 1 >= (uint64_t)prm.sort_interval);
   // Index-keyed transfer when nothing was reordered since the last build (the common case); else by ids.
-  const bool same_indexing = !sort_now && !have_pending_ && !topology_changed_ && build_ids_ == p.id;
+  // By index (the grains' places at the last build known, prev_index_): histories, wall shears and the id
+  // order carried over through that map. Else by id: the histories exported (or imported) and looked up.
+  const size_t n_built = build_ids_.size();
+  bool by_index = !transfer_by_id && prev_map_usable() && pstart_.size() + (carried_ ? carried_start_.size() : 0) == n_built + 1;
+  if (by_index)  // the map must name each grain by its id at the last build
+    for (size_t k = 0; k < n && by_index; ++k)
+      by_index = prev_index_[k] == kNew ? true : prev_index_[k] < n_built && build_ids_[prev_index_[k]] == p.id[k];
   std::vector<PairHistory> hist;
-  if (!same_indexing) hist = have_pending_ ? std::move(pending_) : export_pair_histories();
+  if (!by_index) hist = have_pending_ ? std::move(pending_) : export_pair_histories();
   have_pending_ = false;
   pending_.clear();
   // Ids in the order wall_shear is stored in: that of the last build (or, before any, of the caller).
   const std::vector<uint64_t> ws_ids = build_ids_.empty() ? p.id : build_ids_;
+  if (!by_index) prev_valid_ = false;
   if (sort_now) {
-    spatial_sort();
+    spatial_sort();  // (composes prev_index_ with its order)
     builds_since_sort_ = 0;
     sorted_once_ = true;
   } else {
@@ -129,9 +157,13 @@ void Simulation::build_neighbours() {
   // are the same for any thread count.
   std::vector<uint32_t> old_start, old_j;
   std::vector<Vec3> old_shear;
-  old_start.swap(pstart_);
-  old_j.swap(pj_);
-  old_shear.swap(pshear_);
+  old_start.swap(carried_ ? carried_start_ : pstart_);
+  old_j.swap(carried_ ? carried_j_ : pj_);
+  old_shear.swap(carried_ ? carried_shear_ : pshear_);
+  pstart_.clear();
+  pj_.clear();
+  pshear_.clear();
+  carried_ = false;
   pstart_.assign(n + 1, 0);
   instart_.assign(n + 1, 0);
 #ifdef _OPENMP
@@ -214,8 +246,9 @@ void Simulation::build_neighbours() {
         inslot_[inpair_[e]] = e;
       }
   }
-  if (same_indexing) {
-    transfer_histories(old_start, old_j, old_shear);
+  if (by_index) {
+    transfer_histories(old_start, old_j, old_shear, build_ids_);
+    ++rebuilds_by_index_;
   } else if (!hist.empty()) {
     // Transfer by id: hist is sorted by (id_lo, id_hi); owner lists are sorted by partner id.
 #pragma omp parallel for schedule(static, 256)
@@ -232,7 +265,12 @@ void Simulation::build_neighbours() {
   }
   // Wall candidates: grains closer than the skin to a wall.
   std::vector<size_t> old_index;  // old position of each particle's wall shear (SIZE_MAX: new grain)
-  if (ws_ids != p.id) {
+  bool identity = by_index && n == n_built;
+  for (size_t k = 0; k < n && identity; ++k) identity = prev_index_[k] == k;
+  if (by_index && !identity) {
+    old_index.resize(n);
+    for (size_t k = 0; k < n; ++k) old_index[k] = prev_index_[k] == kNew ? SIZE_MAX : prev_index_[k];
+  } else if (!by_index && ws_ids != p.id) {
     std::vector<std::pair<uint64_t, size_t>> m(ws_ids.size());
     for (size_t k = 0; k < ws_ids.size(); ++k) m[k] = {ws_ids[k], k};
     std::sort(m.begin(), m.end());
@@ -242,7 +280,21 @@ void Simulation::build_neighbours() {
       if (it != m.end() && it->first == p.id[k]) old_index[k] = it->second;
     }
   }
-  if (id_order_.size() != n || build_ids_ != p.id) {  // memory order changed since the last build
+  if (by_index && !identity && id_order_.size() == n_built) {
+    // The last build's id order through the map (survivors keep their ids, so their order), merged with the
+    // grains added since, in id order.
+    std::vector<uint32_t> now_of(n_built, kNew), kept, added;
+    for (size_t k = 0; k < n; ++k)
+      if (prev_index_[k] != kNew) now_of[prev_index_[k]] = (uint32_t)k;
+      else added.push_back((uint32_t)k);
+    kept.reserve(n);
+    for (uint32_t o : id_order_)
+      if (now_of[o] != kNew) kept.push_back(now_of[o]);
+    std::sort(added.begin(), added.end(), [&](uint32_t a, uint32_t b) { return p.id[a] < p.id[b]; });
+    id_order_.resize(n);
+    std::merge(kept.begin(), kept.end(), added.begin(), added.end(), id_order_.begin(),
+               [&](uint32_t a, uint32_t b) { return p.id[a] < p.id[b]; });
+  } else if (id_order_.size() != n || build_ids_ != p.id) {  // memory order changed since the last build
     id_order_.resize(n);
     std::iota(id_order_.begin(), id_order_.end(), 0u);
     if (!std::is_sorted(p.id.begin(), p.id.end()))
@@ -298,24 +350,34 @@ void Simulation::build_neighbours() {
   wslide_.assign(nw, 0);
   x_build_ = p.x;
   build_ids_ = p.id;
+  prev_index_.resize(n);  // from here on, each grain is where this build put it
+  std::iota(prev_index_.begin(), prev_index_.end(), 0u);
+  prev_valid_ = true;
+  built_alive_.assign(n, 1);
   topology_changed_ = false;
   need_rebuild_ = false;
   ++rebuilds_;
 }
 
 // Same particles at the same indices: merge each owner's old and new partner lists (both sorted by partner id).
+// Grain i was grain prev_index_[i] of the last build (whose ids are old_ids): merge its old list with its new
+// one, both sorted by partner id, and carry each history whose partner id is in both. A removed partner's id is
+// in no new list (ids are never reused); an added grain has no old list. The owner of a pair is its lower id in
+// both lists, so each history reaches its pair once.
 void Simulation::transfer_histories(const std::vector<uint32_t>& old_start, const std::vector<uint32_t>& old_j,
-                                    const std::vector<Vec3>& old_shear) {
+                                    const std::vector<Vec3>& old_shear, const std::vector<uint64_t>& old_ids) {
   const size_t n = p.size();
-  if (old_start.size() != n + 1) return;
+  if (old_start.size() != old_ids.size() + 1 || prev_index_.size() != n) return;
 #pragma omp parallel for schedule(static, 256)
   for (size_t i = 0; i < n; ++i) {
-    uint32_t o = old_start[i];
-    const uint32_t oe = old_start[i + 1];
+    const uint32_t oi = prev_index_[i];
+    if (oi == kNew) continue;
+    uint32_t o = old_start[oi];
+    const uint32_t oe = old_start[oi + 1];
     for (uint32_t k = pstart_[i]; k < pstart_[i + 1] && o < oe; ++k) {
       const uint64_t jid = p.id[pj_[k]];
-      while (o < oe && p.id[old_j[o]] < jid) ++o;
-      if (o < oe && old_j[o] == pj_[k]) pshear_[k] = old_shear[o];
+      while (o < oe && old_ids[old_j[o]] < jid) ++o;
+      if (o < oe && old_ids[old_j[o]] == jid) pshear_[k] = old_shear[o];
     }
   }
 }

@@ -217,6 +217,7 @@ class Simulation {
   GuardLimits guard;         // run-time guards of run_stage (solver/guards.hpp); not part of the state
   StepHook* hook = nullptr;  // not owned; e.g. the crushing model (inactive unless prm.mode == Reference)
   StepProfile* profile = nullptr;  // not owned; when set, step() adds its phase timings to it (benchmarks)
+  bool transfer_by_id = false;  // tests: carry histories over by id always (the reference the index map must equal)
 
   uint64_t step_count = 0;
   double time = 0;
@@ -287,6 +288,7 @@ class Simulation {
   // Neighbour-list statistics (benchmarks).
   size_t neighbour_pairs() const { return pi_.size(); }
   uint64_t rebuilds() const { return rebuilds_; }
+  uint64_t rebuilds_by_index() const { return rebuilds_by_index_; }  // those that carried histories by index
 
   // Contact loop access for post-processing (crushing check, stats): visit pairs currently in contact.
   // force: on i (the owner, lower id); history: the law's (row.history); sliding: capped at mu F_n.
@@ -363,7 +365,7 @@ class Simulation {
   void build_neighbours();
   void spatial_sort();
   void transfer_histories(const std::vector<uint32_t>& old_start, const std::vector<uint32_t>& old_j,
-                          const std::vector<Vec3>& old_shear);
+                          const std::vector<Vec3>& old_shear, const std::vector<uint64_t>& old_ids);
   // One force evaluation (pairs, walls, gather) and, if integrate, the damped leapfrog update of the grains,
   // in a single OpenMP parallel region (per step: one fork, one barrier, the join).
   void forces_and_integrate(bool integrate, bool update_history = true);
@@ -395,6 +397,7 @@ class Simulation {
   bool need_rebuild_ = true;
   bool topology_changed_ = true;
   uint64_t rebuilds_ = 0;
+  uint64_t rebuilds_by_index_ = 0;
   uint64_t builds_since_sort_ = 0;
   bool sorted_once_ = false;
 
@@ -458,6 +461,18 @@ class Simulation {
   bool have_pending_ = false;
   std::vector<uint32_t> id_order_;   // particle indices in ascending id (at the last build)
   std::vector<uint64_t> build_ids_;  // ids at the last build (to detect reordering)
+  // Where each grain was at the last build (kNew: added since), kept through replace_particles() and the spatial
+  // sort, so that the next build carries histories, wall shears and the id order over by index instead of
+  // exporting, sorting and looking up every history by id (the serial half of a build after a topology change;
+  // bench/README.md). Invalid after anything else changes the grains (a checkpoint's histories: by id).
+  static constexpr uint32_t kNew = ~uint32_t{0};
+  std::vector<uint32_t> prev_index_;
+  bool prev_valid_ = false;
+  std::vector<char> built_alive_;   // per grain of the last build: not removed since
+  bool carried_ = false;            // the last build's lists, kept for the next one (grains replaced since)
+  std::vector<uint32_t> carried_start_, carried_j_;
+  std::vector<Vec3> carried_shear_;
+  bool prev_map_usable() const;
 };
 
 }  // namespace cp

@@ -2,6 +2,7 @@
 // test, thread invariance, and the non-crushable / elastic probe models.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <map>
 
 #include <cmath>
@@ -37,8 +38,9 @@ struct OedResult {
 
 // Oedometric loading: sigma_z servo-ramped from the confinement to 10 MPa, lateral walls fixed.
 OedResult oedometric(ModelMode mode, int threads, uint64_t ramp = 40000, double sigma_lim0 = 6e8, int sort_interval = 20,
-                     double skin = -1) {
+                     double skin = -1, bool by_id = false) {
   OedResult r{confined()};
+  r.sim.transfer_by_id = by_id;
   r.sim.prm.mode = mode;
   r.sim.prm.sort_interval = sort_interval;
   if (skin >= 0) {  // the Verlet skin (0: the automatic one); init() derives the solver's from it
@@ -268,6 +270,58 @@ TEST(CrushRun, SpatialSortChangesNothing) {
   EXPECT_EQ(differ, 0u);
   EXPECT_EQ(a.sim.wall_pos, b.sim.wall_pos);
   EXPECT_EQ(a.sim.wall_force, b.sim.wall_force);
+}
+
+// After grains are replaced the next neighbour build carries the histories over through the grains' places at the
+// last build (by index) instead of exporting and looking them up by id: the two must give the same bits, with
+// the spatial sort moving grains at every fifth build in between.
+TEST(CrushRun, HistoriesCarriedByIndexAreThoseCarriedById) {
+  const OedResult a = oedometric(ModelMode::Reference, 2, 20000, 6e8, 5);
+  const OedResult b = oedometric(ModelMode::Reference, 2, 20000, 6e8, 5, -1, true);
+  ASSERT_GT(a.total, 0u);
+  const uint64_t before = confined().rebuilds_by_index();  // (the counts include the specimen's preparation)
+  EXPECT_GT(a.sim.rebuilds_by_index() - before, a.total) << "the index map was not used after the topology changes";
+  EXPECT_EQ(b.sim.rebuilds_by_index(), before);
+  ASSERT_EQ(a.total, b.total);
+  for (size_t e = 0; e < a.events.size(); ++e) {
+    EXPECT_EQ(a.events[e].id, b.events[e].id);
+    EXPECT_EQ(a.events[e].step, b.events[e].step);
+    EXPECT_EQ(a.events[e].force, b.events[e].force);
+  }
+  ASSERT_EQ(a.sim.p.size(), b.sim.p.size());
+  size_t differ = 0;
+  for (size_t k = 0; k < a.sim.p.size(); ++k)
+    differ += a.sim.p.id[k] != b.sim.p.id[k] || a.sim.p.x[k] != b.sim.p.x[k] || a.sim.p.v[k] != b.sim.p.v[k] ||
+              a.sim.p.w[k] != b.sim.p.w[k];
+  EXPECT_EQ(differ, 0u);
+  EXPECT_EQ(a.sim.wall_pos, b.sim.wall_pos);
+  EXPECT_EQ(a.sim.wall_force, b.sim.wall_force);
+}
+
+// Between a replacement and the next build (a checkpoint written then), the histories exported from the kept
+// lists are those the by-id path would have imported: every listed history but the removed grains'.
+TEST(CrushRun, HistoriesExportedBeforeTheNextBuildLeaveOutTheRemovedGrains) {
+  Simulation a = confined(), b = confined();
+  b.transfer_by_id = true;
+  for (Simulation* s : {&a, &b}) s->step();
+  const std::vector<Simulation::PairHistory> before = a.export_pair_histories();
+  ASSERT_GT(before.size(), 10u);
+  const std::vector<uint64_t> dead{before[3].id_lo, before[7].id_hi};  // two grains with histories
+  Particles none;
+  a.replace_particles(dead, none);
+  b.replace_particles(dead, none);
+  const std::vector<Simulation::PairHistory> ha = a.export_pair_histories(), hb = b.export_pair_histories();
+  ASSERT_EQ(ha.size(), hb.size());
+  size_t kept = 0;
+  for (const Simulation::PairHistory& h : before)
+    kept += std::find(dead.begin(), dead.end(), h.id_lo) == dead.end() && std::find(dead.begin(), dead.end(), h.id_hi) == dead.end();
+  EXPECT_EQ(ha.size(), kept);
+  EXPECT_LT(ha.size(), before.size());
+  for (size_t k = 0; k < ha.size(); ++k) {
+    EXPECT_EQ(ha[k].id_lo, hb[k].id_lo);
+    EXPECT_EQ(ha[k].id_hi, hb[k].id_hi);
+    EXPECT_EQ(ha[k].shear, hb[k].shear);
+  }
 }
 
 // The Verlet skin decides only which non-contacts the neighbour list also holds and when it is rebuilt: a pair in
