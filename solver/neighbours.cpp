@@ -142,19 +142,21 @@ void Simulation::build_neighbours() {
     std::vector<uint32_t> fill(cstart.begin(), cstart.end() - 1);
     for (size_t k = 0; k < n; ++k) cpart[fill[pc[k]]++] = (uint32_t)k;
   }
-  // Cell-ordered copies of positions and radii: a row of three x-cells is one contiguous range.
+  // Cell-ordered copies of positions, radii and ids: a row of three x-cells is one contiguous range.
   std::vector<double> cxs(n), cys(n), czs(n), crs(n);
+  std::vector<uint64_t> cid(n);
   for (size_t e = 0; e < n; ++e) {
     const uint32_t j = cpart[e];
     cxs[e] = p.x[j][0];
     cys[e] = p.x[j][1];
     czs[e] = p.x[j][2];
     crs[e] = p.r[j];
+    cid[e] = p.id[j];
   }
   // Candidate search in parallel: thread t finds, for its block of grains, the partners with a higher id (its
-  // own pairs, sorted by partner id) and those with a lower id (the owners of its incoming pairs, sorted by
-  // owner id). The distance test is symmetric to the last bit, so both sides find the same pairs; the lists
-  // are the same for any thread count.
+  // own pairs, sorted by partner id); each pair is tested once, from its owner. The incoming lists (for each
+  // grain, the owners of its pairs, sorted by owner id) are the transpose of the own lists, each thread filling
+  // those of its block. The lists are the same for any thread count.
   std::vector<uint32_t> old_start, old_j;
   std::vector<Vec3> old_shear;
   old_start.swap(carried_ ? carried_start_ : pstart_);
@@ -171,7 +173,7 @@ void Simulation::build_neighbours() {
 #else
   const size_t maxt = 1;
 #endif
-  std::vector<std::vector<uint32_t>> own(maxt), inc(maxt);
+  std::vector<std::vector<uint32_t>> own(maxt);
   size_t np = 0;
 #pragma omp parallel
   {
@@ -179,11 +181,10 @@ void Simulation::build_neighbours() {
     size_t i0, i1;
     par::block_of(n, t, nt, i0, i1);
     std::vector<uint32_t>& out = own[t];
-    std::vector<uint32_t>& in = inc[t];
-    std::vector<std::pair<uint64_t, uint32_t>> hi, lo_;
+    out.clear();
+    std::vector<std::pair<uint64_t, uint32_t>> hi;
     for (size_t i = i0; i < i1; ++i) {
       hi.clear();
-      lo_.clear();
       const double xi = p.x[i][0], yi = p.x[i][1], zi = p.x[i][2], ri = p.r[i], skin = skin_;
       // Reach: every partner passing the test below lies within r_i + rmax + skin on each axis (margin for
       // round-off; the test alone decides, so the margin changes no list).
@@ -197,30 +198,23 @@ void Simulation::build_neighbours() {
           const size_t row = nc[0] * ((size_t)y + nc[1] * (size_t)z);
           const uint32_t e0 = cstart[row + x0], e1 = cstart[row + x1 + 1];
           for (uint32_t e = e0; e < e1; ++e) {
-            // Same expression as from j's side (symmetric to the last bit): both find the pair.
-            const double rc = ri + crs[e] + skin;  // (r_i + r_j) + skin: commutative, so symmetric
+            const double rc = ri + crs[e] + skin;  // (r_i + r_j) + skin
             const double dx = xi - cxs[e], dy_ = yi - cys[e], dz_ = zi - czs[e];
-            if (dx * dx + dy_ * dy_ + dz_ * dz_ < rc * rc) {
-              const uint32_t j = cpart[e];
-              if (j == i) continue;
-              const uint64_t idj = p.id[j];
-              (idj > idi ? hi : lo_).emplace_back(idj, j);
-            }
+            // Owner = lower id (so not i itself). One branch, mostly not taken: the id test alone would be a coin
+            // toss for the branch predictor (ids are in no order within a cell).
+            const bool take = (int)(cid[e] > idi) & (int)(dx * dx + dy_ * dy_ + dz_ * dz_ < rc * rc);
+            if (take) hi.emplace_back(cid[e], cpart[e]);
           }
         }
       }
       std::sort(hi.begin(), hi.end());
-      std::sort(lo_.begin(), lo_.end());
       for (auto& c : hi) out.push_back(c.second);
-      for (auto& c : lo_) in.push_back(c.second);
       pstart_[i + 1] = (uint32_t)hi.size();
-      instart_[i + 1] = (uint32_t)lo_.size();
     }
 #pragma omp barrier
 #pragma omp single
     {
       std::partial_sum(pstart_.begin(), pstart_.end(), pstart_.begin());
-      std::partial_sum(instart_.begin(), instart_.end(), instart_.begin());
       np = pstart_[n];
       pj_.resize(np);
       pi_.resize(np);
@@ -234,17 +228,36 @@ void Simulation::build_neighbours() {
     // (implicit barrier) copy this block's lists into place
     std::copy(out.begin(), out.end(), pj_.begin() + pstart_[i0]);
     for (size_t i = i0; i < i1; ++i) std::fill(pi_.begin() + pstart_[i], pi_.begin() + pstart_[i + 1], (uint32_t)i);
-    std::copy(in.begin(), in.end(), inpair_.begin() + instart_[i0]);  // owner indices for now
 #pragma omp barrier
-    // Owner index -> pair index: this grain's position in the owner's list (sorted by partner id).
-    for (size_t i = i0; i < i1; ++i)
-      for (uint32_t e = instart_[i]; e < instart_[i + 1]; ++e) {
-        const uint32_t j = inpair_[e];
-        const auto b0 = pj_.begin() + pstart_[j], b1 = pj_.begin() + pstart_[j + 1];
-        const auto it = std::lower_bound(b0, b1, p.id[i], [&](uint32_t q, uint64_t id) { return p.id[q] < id; });
-        inpair_[e] = (uint32_t)(it - pj_.begin());
-        inslot_[inpair_[e]] = e;
+    // The transpose: each thread counts, then fills, the incoming lists of its block's grains from all pairs.
+    for (size_t q = 0; q < np; ++q) {
+      const uint32_t j = pj_[q];
+      if (j >= i0 && j < i1) instart_[j + 1]++;
+    }
+#pragma omp barrier
+#pragma omp single
+    std::partial_sum(instart_.begin(), instart_.end(), instart_.begin());
+    // (implicit barrier)
+    {
+      std::vector<uint32_t> fill(instart_.begin() + i0, instart_.begin() + i1);
+      for (size_t q = 0; q < np; ++q) {
+        const uint32_t j = pj_[q];
+        if (j >= i0 && j < i1) inpair_[fill[j - i0]++] = (uint32_t)q;
       }
+    }
+    // Each grain's incoming pairs by owner id (a few per grain: insertion sort), then pair -> incoming slot.
+    for (size_t i = i0; i < i1; ++i) {
+      uint32_t* const b0 = inpair_.data() + instart_[i];
+      const size_t m = instart_[i + 1] - instart_[i];
+      for (size_t u = 1; u < m; ++u) {
+        const uint32_t q = b0[u];
+        const uint64_t idq = p.id[pi_[q]];
+        size_t v = u;
+        for (; v > 0 && p.id[pi_[b0[v - 1]]] > idq; --v) b0[v] = b0[v - 1];
+        b0[v] = q;
+      }
+      for (size_t u = 0; u < m; ++u) inslot_[b0[u]] = instart_[i] + (uint32_t)u;
+    }
   }
   if (by_index) {
     transfer_histories(old_start, old_j, old_shear, build_ids_);
