@@ -82,7 +82,6 @@ void Simulation::spatial_sort() {
 void Simulation::build_neighbours() {
   const size_t n = p.size();
   const bool sort_now = prm.sort_interval > 0 && n > 1 && (!sorted_once_ || builds_since_sort_ + 1 >= (uint64_t)prm.sort_interval);
-  // Index-keyed transfer when nothing was reordered since the last build (the common case); else by ids.
   // By index (the grains' places at the last build known, prev_index_): histories, wall shears and the id
   // order carried over through that map. Else by id: the histories exported (or imported) and looked up.
   const size_t n_built = build_ids_.size();
@@ -372,7 +371,6 @@ void Simulation::build_neighbours() {
   ++rebuilds_;
 }
 
-// Same particles at the same indices: merge each owner's old and new partner lists (both sorted by partner id).
 // Grain i was grain prev_index_[i] of the last build (whose ids are old_ids): merge its old list with its new
 // one, both sorted by partner id, and carry each history whose partner id is in both. A removed partner's id is
 // in no new list (ids are never reused); an added grain has no old list. The owner of a pair is its lower id in

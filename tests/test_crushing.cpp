@@ -71,6 +71,29 @@ OedResult oedometric(ModelMode mode, int threads, uint64_t ramp = 40000, double 
   return r;
 }
 
+// Two runs that must be the same run: the same events (id, step, force), then every grain's x, v and w to the bit,
+// matched by id (memory order may differ), and the walls.
+void expect_same_run(const OedResult& a, const OedResult& b) {
+  ASSERT_EQ(a.total, b.total);
+  ASSERT_EQ(a.events.size(), b.events.size());
+  for (size_t e = 0; e < a.events.size(); ++e) {
+    EXPECT_EQ(a.events[e].id, b.events[e].id);
+    EXPECT_EQ(a.events[e].step, b.events[e].step);
+    EXPECT_EQ(a.events[e].force, b.events[e].force);
+  }
+  ASSERT_EQ(a.sim.p.size(), b.sim.p.size());
+  std::map<uint64_t, size_t> ib;
+  for (size_t k = 0; k < b.sim.p.size(); ++k) ib[b.sim.p.id[k]] = k;
+  size_t differ = 0;
+  for (size_t k = 0; k < a.sim.p.size(); ++k) {
+    const size_t j = ib.at(a.sim.p.id[k]);
+    differ += a.sim.p.x[k] != b.sim.p.x[j] || a.sim.p.v[k] != b.sim.p.v[j] || a.sim.p.w[k] != b.sim.p.w[j];
+  }
+  EXPECT_EQ(differ, 0u);
+  EXPECT_EQ(a.sim.wall_pos, b.sim.wall_pos);
+  EXPECT_EQ(a.sim.wall_force, b.sim.wall_force);
+}
+
 }  // namespace
 
 // One grain squeezed between the z walls at constant closing speed breaks at the wall contact when the force
@@ -282,20 +305,8 @@ TEST(CrushRun, HistoriesCarriedByIndexAreThoseCarriedById) {
   const uint64_t before = confined().rebuilds_by_index();  // (the counts include the specimen's preparation)
   EXPECT_GT(a.sim.rebuilds_by_index() - before, a.total) << "the index map was not used after the topology changes";
   EXPECT_EQ(b.sim.rebuilds_by_index(), before);
-  ASSERT_EQ(a.total, b.total);
-  for (size_t e = 0; e < a.events.size(); ++e) {
-    EXPECT_EQ(a.events[e].id, b.events[e].id);
-    EXPECT_EQ(a.events[e].step, b.events[e].step);
-    EXPECT_EQ(a.events[e].force, b.events[e].force);
-  }
-  ASSERT_EQ(a.sim.p.size(), b.sim.p.size());
-  size_t differ = 0;
-  for (size_t k = 0; k < a.sim.p.size(); ++k)
-    differ += a.sim.p.id[k] != b.sim.p.id[k] || a.sim.p.x[k] != b.sim.p.x[k] || a.sim.p.v[k] != b.sim.p.v[k] ||
-              a.sim.p.w[k] != b.sim.p.w[k];
-  EXPECT_EQ(differ, 0u);
-  EXPECT_EQ(a.sim.wall_pos, b.sim.wall_pos);
-  EXPECT_EQ(a.sim.wall_force, b.sim.wall_force);
+  expect_same_run(a, b);
+  for (size_t k = 0; k < a.sim.p.size(); ++k) ASSERT_EQ(a.sim.p.id[k], b.sim.p.id[k]) << "memory order differs";
 }
 
 // Between a replacement and the next build (a checkpoint written then), the histories exported from the kept
@@ -335,23 +346,7 @@ TEST(CrushRun, VerletSkinChangesNothing) {
   EXPECT_EQ(b.sim.skin(), 6 * auto_skin);
   EXPECT_LT(b.sim.rebuilds(), a.sim.rebuilds()) << "the larger skin did not save a rebuild: the test tests nothing";
   EXPECT_GT(b.sim.neighbour_pairs(), a.sim.neighbour_pairs());
-  ASSERT_EQ(a.total, b.total);
-  for (size_t e = 0; e < a.events.size(); ++e) {
-    EXPECT_EQ(a.events[e].id, b.events[e].id);
-    EXPECT_EQ(a.events[e].step, b.events[e].step);
-    EXPECT_EQ(a.events[e].force, b.events[e].force);
-  }
-  ASSERT_EQ(a.sim.p.size(), b.sim.p.size());
-  std::map<uint64_t, size_t> ib;
-  for (size_t k = 0; k < b.sim.p.size(); ++k) ib[b.sim.p.id[k]] = k;
-  size_t differ = 0;
-  for (size_t k = 0; k < a.sim.p.size(); ++k) {
-    const size_t j = ib.at(a.sim.p.id[k]);
-    differ += a.sim.p.x[k] != b.sim.p.x[j] || a.sim.p.v[k] != b.sim.p.v[j] || a.sim.p.w[k] != b.sim.p.w[j];
-  }
-  EXPECT_EQ(differ, 0u);
-  EXPECT_EQ(a.sim.wall_pos, b.sim.wall_pos);
-  EXPECT_EQ(a.sim.wall_force, b.sim.wall_force);
+  expect_same_run(a, b);
   std::printf("skin %.3e m: %llu rebuilds, %zu listed pairs; skin %.3e m: %llu rebuilds, %zu listed pairs; %llu events\n", auto_skin,
               (unsigned long long)a.sim.rebuilds(), a.sim.neighbour_pairs(), b.sim.skin(), (unsigned long long)b.sim.rebuilds(),
               b.sim.neighbour_pairs(), (unsigned long long)a.total);
