@@ -884,16 +884,16 @@ int run_bench(const std::string& preset, double pressure, uint64_t steps, const 
       hold.check_interval = 100;
     }
     s.run_stage(Stage{hold});  // warm-up: caches, neighbour lists
-    const uint64_t rb0 = s.rebuilds();
+    const uint64_t rb0 = s.rebuilds(), eb0 = s.extended_builds();
     const double t = now_s();
     s.run_stage(hold);
     const double el = now_s() - t;
     const State m = s.measure();
     const double ps = double(s.p.size()) * steps / el;
     if (first == 0) first = ps;
-    fmt::print("threads {}: {:.3e} particle-steps/s, {:.3e} contact-steps/s, {:.1f} us/step, {} rebuilds, {} listed pairs for {} "
+    fmt::print("threads {}: {:.3e} particle-steps/s, {:.3e} contact-steps/s, {:.1f} us/step, {} rebuilds ({} extended), {} listed pairs for {} "
                "contacts, speed-up {:.2f}, {} kernel{}\n",
-               nt, ps, double(m.contacts) * steps / el, 1e6 * el / steps, s.rebuilds() - rb0, s.neighbour_pairs(), m.contacts, ps / first,
+               nt, ps, double(m.contacts) * steps / el, 1e6 * el / steps, s.rebuilds() - rb0, s.extended_builds() - eb0, s.neighbour_pairs(), m.contacts, ps / first,
                to_string(s.kernel_isa()),
                cm ? fmt::format(", {} breakages, sz {:.2f} MPa", cm->total_events(), 1e-6 * s.wall_stress(2)) : "");
     if (profile) {  // the same steps again, timed by phase

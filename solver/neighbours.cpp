@@ -44,6 +44,7 @@ void Simulation::import_pair_histories(const std::vector<PairHistory>& h) {
   need_rebuild_ = true;
   prev_valid_ = false;  // the histories now come by id
   carried_ = false;
+  extend_ok_ = false;
 }
 
 bool Simulation::prev_map_usable() const {
@@ -113,44 +114,59 @@ void Simulation::build_neighbours() {
       inertia_[k] = 0.4 * m * p.r[k] * p.r[k];
     }
   }
+  // After grains were replaced, and nothing else changed since the last build: extend its lists (the pairs of
+  // the added grains, found around them) instead of searching every grain again. Same contacts, same bits
+  // (tests/test_crushing.cpp); the lists differ only in which non-contacts they hold.
+  Extension ext;
+  const bool extend = extend_lists && by_index && carried_ && !sort_now && extend_ok_ && plan_extension(ext);
   // Cell list over the box spanned by the walls (grains slightly outside are clamped to edge cells).
   double rmax = 0;
-  for (size_t k = 0; k < n; ++k) rmax = std::max(rmax, p.r[k]);
-  // Cells of half the largest cutoff: with a wide grading (fines of a quarter of rmax) a grain need only scan
-  // the cells within its own reach r_i + rmax + skin, about a quarter of the 27 cells of size 2 rmax + skin.
-  const double cell = 0.5 * (2 * rmax + skin_);
-  std::array<int, 3> nc;
-  std::array<double, 3> lo;
-  for (int a = 0; a < 3; ++a) {
-    lo[a] = wall_pos[2 * a];
-    nc[a] = std::max(1, std::min(512, (int)std::floor(length(a) / cell)));
-  }
+  std::array<int, 3> nc{};
+  std::array<double, 3> lo{}, len{};
   auto cell_of = [&](double x, int a) {  // monotone in x
-    const int c = (int)std::floor((x - lo[a]) / length(a) * nc[a]);
+    const int c = (int)std::floor((x - lo[a]) / len[a] * nc[a]);
     return std::clamp(c, 0, nc[a] - 1);
   };
-  auto cidx = [&](const Vec3& x, int a) { return cell_of(x[a], a); };
-  const size_t ncell = (size_t)nc[0] * nc[1] * nc[2];
-  std::vector<uint32_t> cstart(ncell + 1, 0), cpart(n), pc(n);
-  for (size_t k = 0; k < n; ++k) {
-    pc[k] = (uint32_t)((size_t)cidx(p.x[k], 0) + nc[0] * ((size_t)cidx(p.x[k], 1) + nc[1] * (size_t)cidx(p.x[k], 2)));
-    cstart[pc[k] + 1]++;
-  }
-  std::partial_sum(cstart.begin(), cstart.end(), cstart.begin());
-  {
-    std::vector<uint32_t> fill(cstart.begin(), cstart.end() - 1);
-    for (size_t k = 0; k < n; ++k) cpart[fill[pc[k]]++] = (uint32_t)k;
-  }
-  // Cell-ordered copies of positions, radii and ids: a row of three x-cells is one contiguous range.
-  std::vector<double> cxs(n), cys(n), czs(n), crs(n);
-  std::vector<uint64_t> cid(n);
-  for (size_t e = 0; e < n; ++e) {
-    const uint32_t j = cpart[e];
-    cxs[e] = p.x[j][0];
-    cys[e] = p.x[j][1];
-    czs[e] = p.x[j][2];
-    crs[e] = p.r[j];
-    cid[e] = p.id[j];
+  std::vector<uint32_t> cstart, cpart, pc;
+  std::vector<double> cxs, cys, czs, crs;
+  std::vector<uint64_t> cid;
+  if (!extend) {
+    for (size_t k = 0; k < n; ++k) rmax = std::max(rmax, p.r[k]);
+    // Cells of half the largest cutoff: with a wide grading (fines of a quarter of rmax) a grain need only scan
+    // the cells within its own reach r_i + rmax + skin, about a quarter of the 27 cells of size 2 rmax + skin.
+    const double cell = 0.5 * (2 * rmax + skin_);
+    for (int a = 0; a < 3; ++a) {
+      lo[a] = wall_pos[2 * a];
+      len[a] = length(a);
+      nc[a] = std::max(1, std::min(512, (int)std::floor(len[a] / cell)));
+    }
+    const size_t ncell = (size_t)nc[0] * nc[1] * nc[2];
+    cstart.assign(ncell + 1, 0);
+    cpart.resize(n);
+    pc.resize(n);
+    for (size_t k = 0; k < n; ++k) {
+      pc[k] = (uint32_t)((size_t)cell_of(p.x[k][0], 0) + nc[0] * ((size_t)cell_of(p.x[k][1], 1) + nc[1] * (size_t)cell_of(p.x[k][2], 2)));
+      cstart[pc[k] + 1]++;
+    }
+    std::partial_sum(cstart.begin(), cstart.end(), cstart.begin());
+    {
+      std::vector<uint32_t> fill(cstart.begin(), cstart.end() - 1);
+      for (size_t k = 0; k < n; ++k) cpart[fill[pc[k]]++] = (uint32_t)k;
+    }
+    // Cell-ordered copies of positions, radii and ids: a row of three x-cells is one contiguous range.
+    cxs.resize(n);
+    cys.resize(n);
+    czs.resize(n);
+    crs.resize(n);
+    cid.resize(n);
+    for (size_t e = 0; e < n; ++e) {
+      const uint32_t j = cpart[e];
+      cxs[e] = p.x[j][0];
+      cys[e] = p.x[j][1];
+      czs[e] = p.x[j][2];
+      crs[e] = p.r[j];
+      cid[e] = p.id[j];
+    }
   }
   // Candidate search in parallel: thread t finds, for its block of grains, the partners with a higher id (its
   // own pairs, sorted by partner id); each pair is tested once, from its owner. The incoming lists (for each
@@ -182,7 +198,18 @@ void Simulation::build_neighbours() {
     std::vector<uint32_t>& out = own[t];
     out.clear();
     std::vector<std::pair<uint64_t, uint32_t>> hi;
-    for (size_t i = i0; i < i1; ++i) {
+    if (extend) {  // each survivor's last list less the removed grains, then its pairs with added grains
+      size_t xe = (size_t)(std::lower_bound(ext.pairs.begin(), ext.pairs.end(), std::make_pair((uint32_t)i0, 0u)) - ext.pairs.begin());
+      for (size_t i = i0; i < i1; ++i) {
+        const size_t c0 = out.size();
+        if (const uint32_t o = prev_index_[i]; o != kNew)
+          for (uint32_t q = old_start[o]; q < old_start[o + 1]; ++q)
+            if (const uint32_t j = ext.now_of[old_j[q]]; j != kNew) out.push_back(j);
+        for (; xe < ext.pairs.size() && ext.pairs[xe].first == i; ++xe) out.push_back(ext.pairs[xe].second);
+        pstart_[i + 1] = (uint32_t)(out.size() - c0);
+      }
+    }
+    for (size_t i = i0; i < (extend ? i0 : i1); ++i) {
       hi.clear();
       const double xi = p.x[i][0], yi = p.x[i][1], zi = p.x[i][2], ri = p.r[i], skin = skin_;
       // Reach: every partner passing the test below lies within r_i + rmax + skin on each axis (margin for
@@ -322,20 +349,33 @@ void Simulation::build_neighbours() {
       }
       wall_shear[wl].swap(nw);
     }
-    wall_build_[wl] = wall_pos[wl];
+    if (!extend) wall_build_[wl] = wall_pos[wl];
   }
   // Entries stored by grain (memory order, each grain's in wall order): a thread's block of grains owns one
   // contiguous block of entries, evaluated and gathered by that thread alone (no entry crosses threads).
-  wk_.clear();
-  wwl_.clear();
+  // Extended: a survivor keeps its entries, an added grain is tested against the walls where they were at the
+  // last build (wall_build_), as the survivors were.
+  std::vector<uint32_t> old_wk, old_wgstart;
+  std::vector<unsigned char> old_wwl;
+  old_wk.swap(wk_);
+  old_wwl.swap(wwl_);
+  old_wgstart.swap(wgstart_);
   wgstart_.assign(n + 1, 0);
+  const std::array<double, 6>& wref = extend ? wall_build_ : wall_pos;
   for (size_t k = 0; k < n; ++k) {
-    for (int wl = 0; wl < 6; ++wl) {
-      const int a = wl / 2;
-      const double gap = (wl % 2 == 0) ? p.x[k][a] - wall_pos[wl] : wall_pos[wl] - p.x[k][a];
-      if (wall_set.active[wl] && gap - p.r[k] < skin_) {
+    if (const uint32_t o = extend ? prev_index_[k] : kNew; o != kNew) {
+      for (uint32_t c = old_wgstart[o]; c < old_wgstart[o + 1]; ++c) {
         wk_.push_back((uint32_t)k);
-        wwl_.push_back((unsigned char)wl);
+        wwl_.push_back(old_wwl[c]);
+      }
+    } else {
+      for (int wl = 0; wl < 6; ++wl) {
+        const int a = wl / 2;
+        const double gap = (wl % 2 == 0) ? p.x[k][a] - wref[wl] : wref[wl] - p.x[k][a];
+        if (wall_set.active[wl] && gap - p.r[k] < skin_) {
+          wk_.push_back((uint32_t)k);
+          wwl_.push_back((unsigned char)wl);
+        }
       }
     }
     wgstart_[k + 1] = (uint32_t)wk_.size();
@@ -360,7 +400,44 @@ void Simulation::build_neighbours() {
   wover_.assign(nw, 0.0);
   wtouch_.assign(nw, 0);
   wslide_.assign(nw, 0);
-  x_build_ = p.x;
+  if (extend) {  // survivors keep their build positions; added grains are built where they are
+    std::vector<Vec3> xb(n);
+#pragma omp parallel for schedule(static)
+    for (size_t k = 0; k < n; ++k) xb[k] = prev_index_[k] != kNew ? x_build_[prev_index_[k]] : p.x[k];
+    x_build_.swap(xb);
+    for (uint32_t& g : grid_.now)
+      if (g != kNew) g = ext.now_of[g];
+    std::vector<uint32_t> added;
+    for (uint32_t a : added_)
+      if (ext.now_of[a] != kNew) added.push_back(ext.now_of[a]);
+    for (size_t k = 0; k < n; ++k)
+      if (prev_index_[k] == kNew) {
+        added.push_back((uint32_t)k);
+        grid_.max_id = std::max(grid_.max_id, p.id[k]);
+      }
+    added_.swap(added);
+    ++extended_builds_;
+  } else {  // the cells of this search, kept for the extended builds until the next one
+    x_build_ = p.x;
+    grid_.nc = nc;
+    grid_.lo = lo;
+    grid_.len = len;
+    grid_.rmax = rmax;
+    grid_.skin = skin_;
+    grid_.active = wall_set.active;
+    grid_.cstart.swap(cstart);
+    grid_.cpart.swap(cpart);
+    grid_.x.swap(cxs);
+    grid_.y.swap(cys);
+    grid_.z.swap(czs);
+    grid_.r.swap(crs);
+    grid_.now.resize(n);
+    std::iota(grid_.now.begin(), grid_.now.end(), 0u);
+    grid_.max_id = 0;
+    for (size_t k = 0; k < n; ++k) grid_.max_id = std::max(grid_.max_id, p.id[k]);
+    grid_.valid = true;
+    added_.clear();
+  }
   build_ids_ = p.id;
   prev_index_.resize(n);  // from here on, each grain is where this build put it
   std::iota(prev_index_.begin(), prev_index_.end(), 0u);
@@ -368,7 +445,75 @@ void Simulation::build_neighbours() {
   built_alive_.assign(n, 1);
   topology_changed_ = false;
   need_rebuild_ = false;
+  extend_ok_ = true;
   ++rebuilds_;
+}
+
+// The extended build's plan (build_neighbours): valid only while every survivor is within half the skin of its
+// build position and every wall of its own, and every added grain has a larger id than any grain of the last
+// build (so the survivor owns each pair of a survivor and an added grain). Each pair with an added grain is
+// tested as the full search tests it, against the last full search's cells (the positions of that build), the
+// grains added since then and the other added grains: (owner's index, partner's index), by owner and partner id.
+bool Simulation::plan_extension(Extension& ext) const {
+  const size_t n = p.size(), n_built = build_ids_.size();
+  if (!grid_.valid || grid_.skin != skin_ || grid_.active != wall_set.active || x_build_.size() != n_built ||
+      wgstart_.size() != n_built + 1 || grid_.now.size() != grid_.cpart.size() || prev_index_.size() != n)
+    return false;
+  for (int wl = 0; wl < 6; ++wl)
+    if (std::abs(wall_pos[wl] - wall_build_[wl]) > 0.5 * skin_) return false;
+  std::vector<uint32_t>& now_of = ext.now_of;
+  now_of.assign(n_built, kNew);
+  std::vector<uint32_t> fresh;
+  double maxd2 = 0;
+  for (size_t k = 0; k < n; ++k) {
+    const uint32_t o = prev_index_[k];
+    if (o == kNew) {
+      if (p.id[k] <= grid_.max_id) return false;
+      fresh.push_back((uint32_t)k);
+    } else {
+      now_of[o] = (uint32_t)k;
+      maxd2 = std::max(maxd2, (p.x[k] - x_build_[o]).squaredNorm());
+    }
+  }
+  if (maxd2 > 0.25 * skin_ * skin_) return false;
+  // Past a few hundred grains added since the last full search, the brute-force part below would cost more
+  // than a search (and the sort, every sort_interval builds, puts the added grains in place first).
+  if (fresh.size() + added_.size() > std::max<size_t>(512, n / 32)) return false;
+  const double skin = skin_;
+  const std::array<int, 3>& nc = grid_.nc;
+  auto cell_of = [&](double x, int a) {  // as in the full search that made the cells
+    const int c = (int)std::floor((x - grid_.lo[a]) / grid_.len[a] * nc[a]);
+    return std::clamp(c, 0, nc[a] - 1);
+  };
+  auto& pairs = ext.pairs;
+  pairs.clear();
+  auto near = [&](const Vec3& a, const Vec3& b, double rc) { return (a - b).squaredNorm() < rc * rc; };
+  for (const uint32_t f : fresh) {
+    const Vec3& xf = p.x[f];
+    const double rf = p.r[f];
+    const double reach = (rf + grid_.rmax + skin) * (1 + 1e-9);
+    const int x0 = cell_of(xf[0] - reach, 0), x1 = cell_of(xf[0] + reach, 0);
+    const int y0 = cell_of(xf[1] - reach, 1), y1 = cell_of(xf[1] + reach, 1);
+    const int z0 = cell_of(xf[2] - reach, 2), z1 = cell_of(xf[2] + reach, 2);
+    for (int z = z0; z <= z1; ++z)
+      for (int y = y0; y <= y1; ++y) {
+        const size_t row = nc[0] * ((size_t)y + nc[1] * (size_t)z);
+        for (uint32_t e = grid_.cstart[row + x0]; e < grid_.cstart[row + x1 + 1]; ++e) {
+          const uint32_t b = grid_.now[grid_.cpart[e]];
+          if (b == kNew || now_of[b] == kNew) continue;  // removed
+          const double rc = rf + grid_.r[e] + skin, dx = xf[0] - grid_.x[e], dy = xf[1] - grid_.y[e], dz = xf[2] - grid_.z[e];
+          if (dx * dx + dy * dy + dz * dz < rc * rc) pairs.emplace_back(now_of[b], f);
+        }
+      }
+    for (const uint32_t a : added_)  // added since the last full search: at their build positions
+      if (const uint32_t c = now_of[a]; c != kNew && near(xf, x_build_[a], rf + p.r[c] + skin)) pairs.emplace_back(c, f);
+    for (const uint32_t g : fresh)  // each pair of added grains once, from the lower id
+      if (p.id[g] > p.id[f] && near(xf, p.x[g], rf + p.r[g] + skin)) pairs.emplace_back(f, g);
+  }
+  std::sort(pairs.begin(), pairs.end(), [&](const std::pair<uint32_t, uint32_t>& u, const std::pair<uint32_t, uint32_t>& v) {
+    return u.first != v.first ? u.first < v.first : p.id[u.second] < p.id[v.second];
+  });
+  return true;
 }
 
 // Grain i was grain prev_index_[i] of the last build (whose ids are old_ids): merge its old list with its new

@@ -214,6 +214,7 @@ void Simulation::init() {
   if (ref_length[0] <= 0) reset_reference_lengths();
   set_threads(prm.threads);
   need_rebuild_ = true;
+  extend_ok_ = false;
 }
 
 void Simulation::reset_reference_lengths() {

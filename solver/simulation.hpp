@@ -283,12 +283,15 @@ class Simulation {
   void replace_particles(const std::vector<uint64_t>& dead_ids, const Particles& fragments);
   // Particles changed in place (a state read from a file): neighbour lists are rebuilt on the next force
   // evaluation and histories transferred by id.
-  void mark_topology_changed() { topology_changed_ = true; need_rebuild_ = true; }
+  void mark_topology_changed() { topology_changed_ = true; need_rebuild_ = true; extend_ok_ = false; }
 
   // Neighbour-list statistics (benchmarks).
   size_t neighbour_pairs() const { return pi_.size(); }
   uint64_t rebuilds() const { return rebuilds_; }
   uint64_t rebuilds_by_index() const { return rebuilds_by_index_; }  // those that carried histories by index
+  uint64_t extended_builds() const { return extended_builds_; }  // those that only searched around added grains
+  // A test switch: false makes every build a full search (the extended builds must give the same bits).
+  bool extend_lists = true;
 
   // Contact loop access for post-processing (crushing check, stats): visit pairs currently in contact.
   // force: on i (the owner, lower id); history: the law's (row.history); sliding: capped at mu F_n.
@@ -363,6 +366,10 @@ class Simulation {
 
  private:
   void build_neighbours();
+  // The pairs a build after a topology change adds (at least one grain added since the last build), or false
+  // when the full search must run instead (neighbours.cpp).
+  struct Extension { std::vector<uint32_t> now_of; std::vector<std::pair<uint32_t, uint32_t>> pairs; };
+  bool plan_extension(Extension& ext) const;
   void spatial_sort();
   void transfer_histories(const std::vector<uint32_t>& old_start, const std::vector<uint32_t>& old_j,
                           const std::vector<Vec3>& old_shear, const std::vector<uint64_t>& old_ids);
@@ -398,6 +405,7 @@ class Simulation {
   bool topology_changed_ = true;
   uint64_t rebuilds_ = 0;
   uint64_t rebuilds_by_index_ = 0;
+  uint64_t extended_builds_ = 0;
   uint64_t builds_since_sort_ = 0;
   bool sorted_once_ = false;
 
@@ -473,6 +481,23 @@ class Simulation {
   std::vector<uint32_t> carried_start_, carried_j_;
   std::vector<Vec3> carried_shear_;
   bool prev_map_usable() const;
+  // The last full search's cells, with the grains' positions at that build (their x_build_), kept so that a build
+  // after grains were replaced searches only around the grains added since: the survivors keep their lists and
+  // build positions, so the Verlet bound holds for every pair (each grain within skin/2 of its own build
+  // position; bench/README.md). extend_ok_: nothing but replace_particles() changed the grains since the last build.
+  struct BuildGrid {
+    std::array<int, 3> nc{};
+    std::array<double, 3> lo{}, len{};
+    double rmax = 0, skin = 0;
+    std::array<bool, 6> active{};         // the walls then active
+    std::vector<uint32_t> cstart, cpart;  // cell -> entries; entry -> grain index at that full build
+    std::vector<double> x, y, z, r;       // per entry
+    std::vector<uint32_t> now;            // per grain of that full build: its index at the last build (kNew: removed)
+    uint64_t max_id = 0;                  // the largest id at the last build
+    bool valid = false;
+  } grid_;
+  std::vector<uint32_t> added_;  // indices at the last build of the grains added since the last full search
+  bool extend_ok_ = false;
 };
 
 }  // namespace cp

@@ -15,6 +15,7 @@ void Simulation::replace_particles(const std::vector<uint64_t>& dead_ids, const 
   // the last build's lists are kept and the next build carries them over by index; otherwise they are exported
   // by id now, before indices change. Either way the same histories reach the same pairs (tests/test_crushing.cpp).
   const bool by_index = !transfer_by_id && prev_map_usable();
+  const bool extend_ok = extend_ok_ && by_index;  // the next build may extend the last one's lists
   std::vector<PairHistory> hist;
   if (!by_index) hist = export_pair_histories();
   std::vector<uint64_t> gone(dead_ids);
@@ -67,6 +68,7 @@ void Simulation::replace_particles(const std::vector<uint64_t>& dead_ids, const 
   }
   if (energy_on_) energy_add(base, fragments.size());  // and what the fragments bring back
   mark_topology_changed();
+  extend_ok_ = extend_ok;
   double rmin = std::numeric_limits<double>::infinity();
   for (size_t k = 0; k < p.size(); ++k) rmin = std::min(rmin, p.r[k]);
   if (rmin < rmin_old) update_time_step();

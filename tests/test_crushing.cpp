@@ -38,9 +38,10 @@ struct OedResult {
 
 // Oedometric loading: sigma_z servo-ramped from the confinement to 10 MPa, lateral walls fixed.
 OedResult oedometric(ModelMode mode, int threads, uint64_t ramp = 40000, double sigma_lim0 = 6e8, int sort_interval = 20,
-                     double skin = -1, bool by_id = false) {
+                     double skin = -1, bool by_id = false, bool extend = true) {
   OedResult r{confined()};
   r.sim.transfer_by_id = by_id;
+  r.sim.extend_lists = extend;
   r.sim.prm.mode = mode;
   r.sim.prm.sort_interval = sort_interval;
   if (skin >= 0) {  // the Verlet skin (0: the automatic one); init() derives the solver's from it
@@ -299,14 +300,37 @@ TEST(CrushRun, SpatialSortChangesNothing) {
 // last build (by index) instead of exporting and looking them up by id: the two must give the same bits, with
 // the spatial sort moving grains at every fifth build in between.
 TEST(CrushRun, HistoriesCarriedByIndexAreThoseCarriedById) {
-  const OedResult a = oedometric(ModelMode::Reference, 2, 20000, 6e8, 5);
-  const OedResult b = oedometric(ModelMode::Reference, 2, 20000, 6e8, 5, -1, true);
+  // (Both with full searches: an extended build keeps the survivors' build positions, so the builds, and the
+  // sorts, come at other steps; ExtendedBuildsGiveTheBitsOfFullSearches below.)
+  const OedResult a = oedometric(ModelMode::Reference, 2, 20000, 6e8, 5, -1, false, false);
+  const OedResult b = oedometric(ModelMode::Reference, 2, 20000, 6e8, 5, -1, true, false);
   ASSERT_GT(a.total, 0u);
   const uint64_t before = confined().rebuilds_by_index();  // (the counts include the specimen's preparation)
   EXPECT_GT(a.sim.rebuilds_by_index() - before, a.total) << "the index map was not used after the topology changes";
   EXPECT_EQ(b.sim.rebuilds_by_index(), before);
   expect_same_run(a, b);
   for (size_t k = 0; k < a.sim.p.size(); ++k) ASSERT_EQ(a.sim.p.id[k], b.sim.p.id[k]) << "memory order differs";
+}
+
+// A build right after grains were replaced extends the last build's lists: the survivors keep theirs and their
+// build positions, and only the pairs of the added grains are searched, against the last full search's cells, the
+// grains added since it and each other. The lists then hold other non-contacts than a full search's, but every
+// contact (the Verlet bound holds for each grain from its own build position): the same bits, on 2 threads, with
+// sorts (full searches) every fifth build in one run and every 20th in the other. The skin is 6x the automatic
+// one, so that most topology changes come while every grain is within half of it of its build position.
+TEST(CrushRun, ExtendedBuildsGiveTheBitsOfFullSearches) {
+  const double skin = 6 * oedometric(ModelMode::NonCrushable, 1, 10).sim.skin();
+  for (const int sort_interval : {5, 20}) {
+    const OedResult a = oedometric(ModelMode::Reference, 2, 20000, 4e8, sort_interval, skin);
+    const OedResult b = oedometric(ModelMode::Reference, 2, 20000, 4e8, sort_interval, skin, false, false);
+    ASSERT_GT(a.total, 0u);
+    const uint64_t before = confined().extended_builds();
+    EXPECT_GE(a.sim.extended_builds() - before, 3u) << "few builds were extended: the test tests little";
+    EXPECT_EQ(b.sim.extended_builds(), before);
+    expect_same_run(a, b);
+    std::printf("sort every %d builds: %llu events, %llu of %llu builds extended\n", sort_interval, (unsigned long long)a.total,
+                (unsigned long long)(a.sim.extended_builds() - before), (unsigned long long)(a.sim.rebuilds() - confined().rebuilds()));
+  }
 }
 
 // Between a replacement and the next build (a checkpoint written then), the histories exported from the kept
