@@ -172,8 +172,9 @@ void Simulation::build_neighbours() {
   // own pairs, sorted by partner id); each pair is tested once, from its owner. The incoming lists (for each
   // grain, the owners of its pairs, sorted by owner id) are the transpose of the own lists, each thread filling
   // those of its block. The lists are the same for any thread count.
-  std::vector<uint32_t> old_start, old_j;
-  std::vector<Vec3> old_shear;
+  std::vector<uint32_t> old_start;
+  RawVector<uint32_t> old_j;
+  RawVector<Vec3> old_shear;
   old_start.swap(carried_ ? carried_start_ : pstart_);
   old_j.swap(carried_ ? carried_j_ : pj_);
   old_shear.swap(carried_ ? carried_shear_ : pshear_);
@@ -242,18 +243,19 @@ void Simulation::build_neighbours() {
     {
       std::partial_sum(pstart_.begin(), pstart_.end(), pstart_.begin());
       np = pstart_[n];
-      pj_.resize(np);
-      pi_.resize(np);
-      inpair_.resize(np);
-      pshear_.assign(np, Vec3::Zero());
-      pover_.assign(np, 0.0);
-      pin_.assign(np, InContrib{});
-      inslot_.assign(np, 0);
-      pslide_.assign(np, 0);
+      for (auto* v : {&pj_, &pi_, &inpair_, &inslot_}) v->resize(np);  // (not set: each thread sets its part)
+      pshear_.resize(np);
+      pover_.resize(np);
+      pin_.resize(np);
+      pslide_.resize(np);
     }
-    // (implicit barrier) copy this block's lists into place
-    std::copy(out.begin(), out.end(), pj_.begin() + pstart_[i0]);
+    // (implicit barrier) copy this block's lists into place, and clear its pairs' histories, overlaps and flags
+    const uint32_t q0 = pstart_[i0], q1 = pstart_[i1];
+    std::copy(out.begin(), out.end(), pj_.begin() + q0);
     for (size_t i = i0; i < i1; ++i) std::fill(pi_.begin() + pstart_[i], pi_.begin() + pstart_[i + 1], (uint32_t)i);
+    std::fill(pshear_.begin() + q0, pshear_.begin() + q1, Vec3::Zero());
+    std::fill(pover_.begin() + q0, pover_.begin() + q1, 0.0);
+    std::fill(pslide_.begin() + q0, pslide_.begin() + q1, (unsigned char)0);
 #pragma omp barrier
     // The transpose: each thread counts, then fills, the incoming lists of its block's grains from all pairs.
     for (size_t q = 0; q < np; ++q) {
@@ -264,6 +266,7 @@ void Simulation::build_neighbours() {
 #pragma omp single
     std::partial_sum(instart_.begin(), instart_.end(), instart_.begin());
     // (implicit barrier)
+    std::fill(pin_.begin() + instart_[i0], pin_.begin() + instart_[i1], InContrib{});  // this block's incoming slots
     {
       std::vector<uint32_t> fill(instart_.begin() + i0, instart_.begin() + i1);
       for (size_t q = 0; q < np; ++q) {
@@ -520,8 +523,8 @@ bool Simulation::plan_extension(Extension& ext) const {
 // one, both sorted by partner id, and carry each history whose partner id is in both. A removed partner's id is
 // in no new list (ids are never reused); an added grain has no old list. The owner of a pair is its lower id in
 // both lists, so each history reaches its pair once.
-void Simulation::transfer_histories(const std::vector<uint32_t>& old_start, const std::vector<uint32_t>& old_j,
-                                    const std::vector<Vec3>& old_shear, const std::vector<uint64_t>& old_ids) {
+void Simulation::transfer_histories(const std::vector<uint32_t>& old_start, const RawVector<uint32_t>& old_j,
+                                    const RawVector<Vec3>& old_shear, const std::vector<uint64_t>& old_ids) {
   const size_t n = p.size();
   if (old_start.size() != old_ids.size() + 1 || prev_index_.size() != n) return;
 #pragma omp parallel for schedule(static, 256)

@@ -371,8 +371,8 @@ class Simulation {
   struct Extension { std::vector<uint32_t> now_of; std::vector<std::pair<uint32_t, uint32_t>> pairs; };
   bool plan_extension(Extension& ext) const;
   void spatial_sort();
-  void transfer_histories(const std::vector<uint32_t>& old_start, const std::vector<uint32_t>& old_j,
-                          const std::vector<Vec3>& old_shear, const std::vector<uint64_t>& old_ids);
+  void transfer_histories(const std::vector<uint32_t>& old_start, const RawVector<uint32_t>& old_j,
+                          const RawVector<Vec3>& old_shear, const std::vector<uint64_t>& old_ids);
   // One force evaluation (pairs, walls, gather) and, if integrate, the damped leapfrog update of the grains,
   // in a single OpenMP parallel region (per step: one fork, one barrier, the join).
   void forces_and_integrate(bool integrate, bool update_history = true);
@@ -421,14 +421,16 @@ class Simulation {
   const ContactLawRow* law_ = nullptr;  // the row of prm.contact_law (looked up when the key changes)
   bool forces_current_ = false;
   // Half neighbour list (owner = lower id), CSR by owner index; per-owner sorted by partner id.
-  std::vector<uint32_t> pstart_, pi_, pj_;
-  std::vector<Vec3> pshear_;  // shear-force history of each pair
+  // (The per-pair arrays are RawVectors: sized without being set, then set block by block in parallel.)
+  std::vector<uint32_t> pstart_;
+  RawVector<uint32_t> pi_, pj_;
+  RawVector<Vec3> pshear_;  // shear-force history of each pair
   // What the pair loop leaves for the partner's gather, stored in the partner's incoming order (inslot_) so
   // that the gather reads it sequentially: force on the owner and torque on the partner (-l_j n x s).
   struct InContrib { double f[3], tj[3]; };
-  std::vector<InContrib> pin_;
-  std::vector<uint32_t> inslot_;  // pair -> its entry in the partner's incoming list
-  std::vector<double> pover_;     // overlap of each pair (0: not in contact)
+  RawVector<InContrib> pin_;
+  RawVector<uint32_t> inslot_;  // pair -> its entry in the partner's incoming list
+  RawVector<double> pover_;     // overlap of each pair (0: not in contact)
   // Per-thread scratch, one cache line apart: the vectors' headers are written (resize) once per chunk of owners,
   // and two threads' headers on one line cost a line round trip between the cores each time (~600 ns in this
   // VM's slow phase, bench/README.md).
@@ -443,11 +445,12 @@ class Simulation {
   static void post(Outbox& ob, const InContrib& c, uint32_t slot);
   static void stream_fence();
   Vec3 pair_force(size_t q) const { const InContrib& c = pin_[inslot_[q]]; return Vec3(c.f[0], c.f[1], c.f[2]); }
-  std::vector<unsigned char> pslide_;
+  RawVector<unsigned char> pslide_;
   // Incoming lists: for particle k, the pairs it is the partner of, sorted by owner id (owner = lower id).
   // Summation order of k's force: (sum over incoming pairs, ascending owner id) + (sum over own pairs,
   // ascending partner id): fixed by ids, whatever the memory order or threads.
-  std::vector<uint32_t> instart_, inpair_;
+  std::vector<uint32_t> instart_;
+  RawVector<uint32_t> inpair_;
   // Wall candidates of all six walls, flat, by grain: grain k owns entries [wgstart_[k], wgstart_[k+1]), in wall
   // order; wsum_[wofs_[wl] .. wofs_[wl+1]) are wall wl's entries in id order (the order of its sums).
   std::array<size_t, 7> wofs_{};
@@ -478,8 +481,9 @@ class Simulation {
   bool prev_valid_ = false;
   std::vector<char> built_alive_;   // per grain of the last build: not removed since
   bool carried_ = false;            // the last build's lists, kept for the next one (grains replaced since)
-  std::vector<uint32_t> carried_start_, carried_j_;
-  std::vector<Vec3> carried_shear_;
+  std::vector<uint32_t> carried_start_;
+  RawVector<uint32_t> carried_j_;
+  RawVector<Vec3> carried_shear_;
   bool prev_map_usable() const;
   // The last full search's cells, with the grains' positions at that build (their x_build_), kept so that a build
   // after grains were replaced searches only around the grains added since: the survivors keep their lists and
