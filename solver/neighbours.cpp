@@ -114,11 +114,11 @@ void Simulation::build_neighbours() {
       inertia_[k] = 0.4 * m * p.r[k] * p.r[k];
     }
   }
-  // After grains were replaced, and nothing else changed since the last build: extend its lists (the pairs of
-  // the added grains, found around them) instead of searching every grain again. Same contacts, same bits
-  // (tests/test_crushing.cpp); the lists differ only in which non-contacts they hold.
+  // While nothing but grains replaced and grains moved changed since the last build: extend its lists (the
+  // pairs of the grains added or moved, found around them) instead of searching every grain again. Same
+  // contacts, same bits (tests/test_crushing.cpp); the lists differ only in which non-contacts they hold.
   Extension ext;
-  const bool extend = extend_lists && by_index && carried_ && !sort_now && extend_ok_ && plan_extension(ext);
+  const bool extend = extend_lists && by_index && !sort_now && extend_ok_ && plan_extension(ext);
   // Cell list over the box spanned by the walls (grains slightly outside are clamped to edge cells).
   double rmax = 0;
   std::array<int, 3> nc{};
@@ -199,14 +199,29 @@ void Simulation::build_neighbours() {
     std::vector<uint32_t>& out = own[t];
     out.clear();
     std::vector<std::pair<uint64_t, uint32_t>> hi;
-    if (extend) {  // each survivor's last list less the removed grains, then its pairs with added grains
+    if (extend) {  // a grain not searched again: its last list less the removed grains and those searched again,
+                   // merged by partner id with its new pairs; a grain searched again: its new pairs
       size_t xe = (size_t)(std::lower_bound(ext.pairs.begin(), ext.pairs.end(), std::make_pair((uint32_t)i0, 0u)) - ext.pairs.begin());
       for (size_t i = i0; i < i1; ++i) {
         const size_t c0 = out.size();
-        if (const uint32_t o = prev_index_[i]; o != kNew)
-          for (uint32_t q = old_start[o]; q < old_start[o + 1]; ++q)
-            if (const uint32_t j = ext.now_of[old_j[q]]; j != kNew) out.push_back(j);
-        for (; xe < ext.pairs.size() && ext.pairs[xe].first == i; ++xe) out.push_back(ext.pairs[xe].second);
+        size_t xend = xe;
+        while (xend < ext.pairs.size() && ext.pairs[xend].first == i) ++xend;
+        const uint32_t o = ext.again[i] ? kNew : prev_index_[i];
+        uint32_t q = o != kNew ? old_start[o] : 0;
+        const uint32_t qe = o != kNew ? old_start[o + 1] : 0;
+        auto next_old = [&]() {
+          while (q < qe)
+            if (const uint32_t j = ext.now_of[old_j[q++]]; j != kNew && !ext.again[j]) return j;
+          return kNew;
+        };
+        for (uint32_t jo = next_old(); jo != kNew || xe < xend;) {
+          if (xe < xend && (jo == kNew || p.id[ext.pairs[xe].second] < p.id[jo])) {
+            out.push_back(ext.pairs[xe++].second);
+          } else {
+            out.push_back(jo);
+            jo = next_old();
+          }
+        }
         pstart_[i + 1] = (uint32_t)(out.size() - c0);
       }
     }
@@ -356,8 +371,8 @@ void Simulation::build_neighbours() {
   }
   // Entries stored by grain (memory order, each grain's in wall order): a thread's block of grains owns one
   // contiguous block of entries, evaluated and gathered by that thread alone (no entry crosses threads).
-  // Extended: a survivor keeps its entries, an added grain is tested against the walls where they were at the
-  // last build (wall_build_), as the survivors were.
+  // Extended: a grain not searched again keeps its entries, one searched again is tested against the walls
+  // where they were at the last build (wall_build_), as the others were.
   std::vector<uint32_t> old_wk, old_wgstart;
   std::vector<unsigned char> old_wwl;
   old_wk.swap(wk_);
@@ -366,7 +381,7 @@ void Simulation::build_neighbours() {
   wgstart_.assign(n + 1, 0);
   const std::array<double, 6>& wref = extend ? wall_build_ : wall_pos;
   for (size_t k = 0; k < n; ++k) {
-    if (const uint32_t o = extend ? prev_index_[k] : kNew; o != kNew) {
+    if (const uint32_t o = extend && !ext.again[k] ? prev_index_[k] : kNew; o != kNew) {
       for (uint32_t c = old_wgstart[o]; c < old_wgstart[o + 1]; ++c) {
         wk_.push_back((uint32_t)k);
         wwl_.push_back(old_wwl[c]);
@@ -403,18 +418,19 @@ void Simulation::build_neighbours() {
   wover_.assign(nw, 0.0);
   wtouch_.assign(nw, 0);
   wslide_.assign(nw, 0);
-  if (extend) {  // survivors keep their build positions; added grains are built where they are
+  if (extend) {  // the others keep their build positions; the grains searched again are built where they are
     std::vector<Vec3> xb(n);
 #pragma omp parallel for schedule(static)
-    for (size_t k = 0; k < n; ++k) xb[k] = prev_index_[k] != kNew ? x_build_[prev_index_[k]] : p.x[k];
+    for (size_t k = 0; k < n; ++k) xb[k] = ext.again[k] ? p.x[k] : x_build_[prev_index_[k]];
     x_build_.swap(xb);
     for (uint32_t& g : grid_.now)
       if (g != kNew) g = ext.now_of[g];
+    // Off the cells from now on: the grains added or searched again since the last full search.
     std::vector<uint32_t> added;
     for (uint32_t a : added_)
-      if (ext.now_of[a] != kNew) added.push_back(ext.now_of[a]);
+      if (const uint32_t c = ext.now_of[a]; c != kNew && !ext.again[c]) added.push_back(c);
     for (size_t k = 0; k < n; ++k)
-      if (prev_index_[k] == kNew) {
+      if (ext.again[k]) {
         added.push_back((uint32_t)k);
         grid_.max_id = std::max(grid_.max_id, p.id[k]);
       }
@@ -452,11 +468,13 @@ void Simulation::build_neighbours() {
   ++rebuilds_;
 }
 
-// The extended build's plan (build_neighbours): valid only while every survivor is within half the skin of its
-// build position and every wall of its own, and every added grain has a larger id than any grain of the last
-// build (so the survivor owns each pair of a survivor and an added grain). Each pair with an added grain is
-// tested as the full search tests it, against the last full search's cells (the positions of that build), the
-// grains added since then and the other added grains: (owner's index, partner's index), by owner and partner id.
+// The extended build's plan (build_neighbours): valid only while every wall is within half the skin of its
+// build position and every grain added since the last build has a larger id than any grain of that build. Searched
+// again: the added grains and those more than a quarter of the skin from their build positions (so every grain
+// not searched again stays within half the skin of its own for a while longer). Each pair with a grain searched
+// again is tested as the full search tests it, against the last full search's cells (the positions of that
+// build, less the grains added or searched again since: the `added_` list, at their build positions) and the
+// other grains searched again: (owner's index, partner's index), owner the lower id, by owner and partner id.
 bool Simulation::plan_extension(Extension& ext) const {
   const size_t n = p.size(), n_built = build_ids_.size();
   if (!grid_.valid || grid_.skin != skin_ || grid_.active != wall_set.active || x_build_.size() != n_built ||
@@ -466,22 +484,29 @@ bool Simulation::plan_extension(Extension& ext) const {
     if (std::abs(wall_pos[wl] - wall_build_[wl]) > 0.5 * skin_) return false;
   std::vector<uint32_t>& now_of = ext.now_of;
   now_of.assign(n_built, kNew);
-  std::vector<uint32_t> fresh;
-  double maxd2 = 0;
+  ext.again.assign(n, 0);
+  std::vector<uint32_t> again;
   for (size_t k = 0; k < n; ++k) {
     const uint32_t o = prev_index_[k];
     if (o == kNew) {
       if (p.id[k] <= grid_.max_id) return false;
-      fresh.push_back((uint32_t)k);
+      again.push_back((uint32_t)k);
+      ext.again[k] = 1;
     } else {
       now_of[o] = (uint32_t)k;
-      maxd2 = std::max(maxd2, (p.x[k] - x_build_[o]).squaredNorm());
+      if ((p.x[k] - x_build_[o]).squaredNorm() > 0.0625 * skin_ * skin_) {
+        again.push_back((uint32_t)k);
+        ext.again[k] = 1;
+      }
     }
   }
-  if (maxd2 > 0.25 * skin_ * skin_) return false;
-  // Past a few hundred grains added since the last full search, the brute-force part below would cost more
-  // than a search (and the sort, every sort_interval builds, puts the added grains in place first).
-  if (fresh.size() + added_.size() > std::max<size_t>(512, n / 32)) return false;
+  // Past a few hundred grains off the cells, the brute-force part below would cost more than a search (and the
+  // sort, every sort_interval builds, comes with a full search).
+  if (again.size() + added_.size() > std::max<size_t>(512, n / 32)) return false;
+  std::vector<char> off(n, 0);  // not at its cell position: added or searched again since the last full search
+  for (const uint32_t a : added_)
+    if (now_of[a] != kNew) off[now_of[a]] = 1;
+  for (const uint32_t g : again) off[g] = 1;
   const double skin = skin_;
   const std::array<int, 3>& nc = grid_.nc;
   auto cell_of = [&](double x, int a) {  // as in the full search that made the cells
@@ -491,7 +516,8 @@ bool Simulation::plan_extension(Extension& ext) const {
   auto& pairs = ext.pairs;
   pairs.clear();
   auto near = [&](const Vec3& a, const Vec3& b, double rc) { return (a - b).squaredNorm() < rc * rc; };
-  for (const uint32_t f : fresh) {
+  auto pair_of = [&](uint32_t a, uint32_t b) { return p.id[a] < p.id[b] ? std::make_pair(a, b) : std::make_pair(b, a); };
+  for (const uint32_t f : again) {
     const Vec3& xf = p.x[f];
     const double rf = p.r[f];
     const double reach = (rf + grid_.rmax + skin) * (1 + 1e-9);
@@ -503,14 +529,17 @@ bool Simulation::plan_extension(Extension& ext) const {
         const size_t row = nc[0] * ((size_t)y + nc[1] * (size_t)z);
         for (uint32_t e = grid_.cstart[row + x0]; e < grid_.cstart[row + x1 + 1]; ++e) {
           const uint32_t b = grid_.now[grid_.cpart[e]];
-          if (b == kNew || now_of[b] == kNew) continue;  // removed
+          if (b == kNew) continue;  // removed
+          const uint32_t c = now_of[b];
+          if (c == kNew || off[c]) continue;  // removed, or tested below
           const double rc = rf + grid_.r[e] + skin, dx = xf[0] - grid_.x[e], dy = xf[1] - grid_.y[e], dz = xf[2] - grid_.z[e];
-          if (dx * dx + dy * dy + dz * dz < rc * rc) pairs.emplace_back(now_of[b], f);
+          if (dx * dx + dy * dy + dz * dz < rc * rc) pairs.push_back(pair_of(c, f));
         }
       }
-    for (const uint32_t a : added_)  // added since the last full search: at their build positions
-      if (const uint32_t c = now_of[a]; c != kNew && near(xf, x_build_[a], rf + p.r[c] + skin)) pairs.emplace_back(c, f);
-    for (const uint32_t g : fresh)  // each pair of added grains once, from the lower id
+    for (const uint32_t a : added_)  // off the cells, not searched again: at their build positions
+      if (const uint32_t c = now_of[a]; c != kNew && !ext.again[c] && near(xf, x_build_[a], rf + p.r[c] + skin))
+        pairs.push_back(pair_of(c, f));
+    for (const uint32_t g : again)  // each pair of grains searched again once, from the lower id
       if (p.id[g] > p.id[f] && near(xf, p.x[g], rf + p.r[g] + skin)) pairs.emplace_back(f, g);
   }
   std::sort(pairs.begin(), pairs.end(), [&](const std::pair<uint32_t, uint32_t>& u, const std::pair<uint32_t, uint32_t>& v) {

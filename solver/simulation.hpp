@@ -366,9 +366,14 @@ class Simulation {
 
  private:
   void build_neighbours();
-  // The pairs a build after a topology change adds (at least one grain added since the last build), or false
-  // when the full search must run instead (neighbours.cpp).
-  struct Extension { std::vector<uint32_t> now_of; std::vector<std::pair<uint32_t, uint32_t>> pairs; };
+  // The plan of an extended build (neighbours.cpp): the grains searched again (those added since the last build
+  // and those that moved more than a quarter of the skin from their build positions) and their pairs, or false
+  // when the full search must run instead.
+  struct Extension {
+    std::vector<uint32_t> now_of;                      // last build's index -> index now (kNew: removed)
+    std::vector<char> again;                           // per grain now: searched again
+    std::vector<std::pair<uint32_t, uint32_t>> pairs;  // (owner, partner) now, by owner then partner id
+  };
   bool plan_extension(Extension& ext) const;
   void spatial_sort();
   void transfer_histories(const std::vector<uint32_t>& old_start, const RawVector<uint32_t>& old_j,
