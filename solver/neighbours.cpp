@@ -373,11 +373,11 @@ void Simulation::build_neighbours() {
   // contiguous block of entries, evaluated and gathered by that thread alone (no entry crosses threads).
   // Extended: a grain not searched again keeps its entries, one searched again is tested against the walls
   // where they were at the last build (wall_build_), as the others were.
-  std::vector<uint32_t> old_wk, old_wgstart;
+  std::vector<uint32_t> old_wgstart;
   std::vector<unsigned char> old_wwl;
-  old_wk.swap(wk_);
   old_wwl.swap(wwl_);
   old_wgstart.swap(wgstart_);
+  wk_.clear();
   wgstart_.assign(n + 1, 0);
   const std::array<double, 6>& wref = extend ? wall_build_ : wall_pos;
   for (size_t k = 0; k < n; ++k) {

@@ -227,14 +227,8 @@ TEST(CrushRun, SameEventsWithOneAndTwoThreads) {
   // Weaker grains so that events come within a short run (two threads on a loaded machine are slow).
   const OedResult a = oedometric(ModelMode::Reference, 1, 3000, 4.5e8), b = oedometric(ModelMode::Reference, 2, 3000, 4.5e8);
   ASSERT_GT(a.total, 2u);
-  ASSERT_EQ(a.events.size(), b.events.size());
-  for (size_t k = 0; k < a.events.size(); ++k) {
-    EXPECT_EQ(a.events[k].id, b.events[k].id);
-    EXPECT_EQ(a.events[k].step, b.events[k].step);
-    EXPECT_EQ(a.events[k].force, b.events[k].force);
-  }
-  ASSERT_EQ(a.sim.p.size(), b.sim.p.size());
-  for (size_t k = 0; k < a.sim.p.size(); ++k) ASSERT_EQ(a.sim.p.x[k], b.sim.p.x[k]);
+  expect_same_run(a, b);
+  for (size_t k = 0; k < a.sim.p.size(); ++k) ASSERT_EQ(a.sim.p.x[k], b.sim.p.x[k]);  // and the same memory order
 }
 
 TEST(CrushRun, NonCrushableAndElasticModelsNeverCrush) {
