@@ -818,7 +818,7 @@ static void print_profile(const StepProfile& pr) {
 }
 
 int run_bench(const std::string& preset, double pressure, uint64_t steps, const std::string& threads,
-              const std::string& checkpoint, bool profile, bool oedometer, double skin) {
+              const std::string& checkpoint, bool profile, bool oedometer, double skin, const std::string& halo) {
   Simulation base;
   if (!checkpoint.empty()) {  // the state as it is
     try {
@@ -869,6 +869,7 @@ int run_bench(const std::string& preset, double pressure, uint64_t steps, const 
     const int nt = std::stoi(tok);
     Simulation s = base;
     s.set_threads(nt);
+    s.halo = halo == "frames" ? Simulation::Halo::Frames : halo == "shared" ? Simulation::Halo::Shared : Simulation::Halo::Auto;
     Stage hold = isotropic_stage(pressure, -1, steps);
     hold.min_steps = steps;
     hold.check_interval = steps;
@@ -884,7 +885,7 @@ int run_bench(const std::string& preset, double pressure, uint64_t steps, const 
       hold.check_interval = 100;
     }
     s.run_stage(Stage{hold});  // warm-up: caches, neighbour lists
-    const uint64_t rb0 = s.rebuilds(), eb0 = s.extended_builds();
+    const uint64_t rb0 = s.rebuilds(), eb0 = s.extended_builds(), hs0 = s.steps_timed_halo(), hf0 = s.steps_with_frames();
     const double t = now_s();
     s.run_stage(hold);
     const double el = now_s() - t;
@@ -896,6 +897,8 @@ int run_bench(const std::string& preset, double pressure, uint64_t steps, const 
                nt, ps, double(m.contacts) * steps / el, 1e6 * el / steps, s.rebuilds() - rb0, s.extended_builds() - eb0, s.neighbour_pairs(), m.contacts, ps / first,
                to_string(s.kernel_isa()),
                cm ? fmt::format(", {} breakages, sz {:.2f} MPa", cm->total_events(), 1e-6 * s.wall_stress(2)) : "");
+    if (nt > 1 && s.halo == Simulation::Halo::Auto)  // (each force evaluation counts: about one per step)
+      fmt::print("  halo auto: the threads' frames in {} of {} force evaluations\n", s.steps_with_frames() - hf0, s.steps_timed_halo() - hs0);
     if (profile) {  // the same steps again, timed by phase
       StepProfile pr;
       s.profile = &pr;

@@ -57,7 +57,9 @@ int run_proximity(const std::string& checkpoint, const std::string& stem, const 
 bool plot_figure(const std::string& script, const std::vector<std::string>& args);
 // profile: after each timed run, the same steps again with the phase timers (StepProfile) printed.
 // oedometer: from the checkpoint, the oedometric path with crushing instead of an isotropic hold.
+// halo: Simulation::Halo of the 2+ thread runs ("auto", "shared", "frames").
 int run_bench(const std::string& preset, double pressure, uint64_t steps, const std::string& threads,
-              const std::string& checkpoint, bool profile = false, bool oedometer = false, double skin = -1);
+              const std::string& checkpoint, bool profile = false, bool oedometer = false, double skin = -1,
+              const std::string& halo = "auto");
 
 }  // namespace cp

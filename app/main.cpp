@@ -81,6 +81,9 @@ int main(int argc, char** argv) {
   bench->add_flag("--oedometer", bench_oedo, "from --checkpoint, the oedometric path with crushing instead of a hold");
   double bench_skin = -1;
   bench->add_option("--skin", bench_skin, "Verlet skin [m] (0: the solver's automatic skin; default: the checkpoint's setting)");
+  std::string bench_halo = "auto";
+  bench->add_option("--halo", bench_halo, "how 2+ threads read the other blocks' grains: auto (timed in turn), shared, frames")
+      ->check(CLI::IsMember({"auto", "shared", "frames"}));
 
   std::vector<std::string> t2files;
   auto* table2 = app.add_subcommand("table2", "print the paper's Table-2 row (counts by generation, stresses, porosity) of checkpoints");
@@ -196,7 +199,7 @@ int main(int argc, char** argv) {
         require(used == tok.size() && n >= 1, "--threads", "expected comma-separated counts >= 1 (got '" + thr + "')");
         require(n <= kMaxThreads, "--threads", fmt::format("must be at most {} (got {})", kMaxThreads, n));
       }
-      return cp::run_bench(preset, pressure, (uint64_t)steps, thr, ckpt, bench_profile, bench_oedo, bench_skin);
+      return cp::run_bench(preset, pressure, (uint64_t)steps, thr, ckpt, bench_profile, bench_oedo, bench_skin, bench_halo);
     }
     require(!run_threads->count() || threads >= 1, "--threads", fmt::format("must be >= 1 (got {})", threads));
     require(!run_threads->count() || threads <= kMaxThreads, "--threads", fmt::format("must be at most {} (got {})", kMaxThreads, threads));

@@ -132,6 +132,30 @@ void Simulation::stream_fence() {
 #endif
 }
 
+// Halo::Auto (issue 14). In this VM's fast phase (a cache line crosses between the vCPUs in ~130 ns) the shared
+// reads are ~5 % faster than the frames, whose copies cost ~8 us/step; in the slow phase (~550 ns) the frames are
+// 6-10 % faster (bench/README.md, 22 Dec). The phase changes within minutes, so each cycle of kHaloCycle parallel
+// evaluations times both for kHaloTrial (the first kHaloSkip of each not counted: a refresh of the frames'
+// lists), then keeps the faster. The choice never changes a result, only the time.
+constexpr uint64_t kHaloCycle = 1024, kHaloTrial = 64, kHaloSkip = 8;
+
+bool Simulation::HaloTuner::use(uint64_t k) const {
+  const uint64_t c = k % kHaloCycle;
+  if (c < kHaloTrial) return false;
+  if (c < 2 * kHaloTrial) return true;
+  return frames;
+}
+
+void Simulation::HaloTuner::record(bool used_frames, double seconds) {
+  const uint64_t c = steps % kHaloCycle;
+  if (c < 2 * kHaloTrial && c % kHaloTrial >= kHaloSkip) t[used_frames] += seconds;
+  if (c == 2 * kHaloTrial - 1) {
+    frames = t[1] < t[0];
+    t[0] = t[1] = 0;
+  }
+  ++steps;
+  frame_steps += used_frames;
+}
 void Simulation::forces_and_integrate(bool integrate, bool update_history) {
   StepProfile* const prof = profile;
   const double tb0 = prof ? par::wtime() : 0;
@@ -207,13 +231,29 @@ void Simulation::forces_and_integrate(bool integrate, bool update_history) {
   plan_blocks(n, (int)maxt);
   const size_t* const split = balance_.split.data();
   const bool balancing = maxt > 1;
+  // The threads' frames (see Frame): used only with the planned team; their lists are made again, by each
+  // thread for its block, after a neighbour build or a block move (every thread sees the same decision).
+  const bool frames = maxt > 1 && (halo == Halo::Frames || (halo == Halo::Auto && halo_tuner_.use(halo_tuner_.steps)));
+  bool refresh = false;
+  if (frames) {
+    frame_.resize(maxt);
+    for (size_t t = 0; t < maxt; ++t) {
+      const Frame& f = frame_[t];
+      refresh = refresh || f.gen != rebuilds_ || f.g0 != split[t] || f.g1 != split[t + 1] || f.n != n ||
+                f.pairs != pi_.size();
+    }
+    if (refresh) {
+      lpi_.resize(pi_.size());
+      lpj_.resize(pj_.size());
+    }
+  }
   struct alignas(64) Busy { double s = 0; };
   std::vector<Busy> busy_of(maxt);
   // Per thread, padded to a cache line each: the largest squared displacement since the build (max is exact in
   // any order).
   struct alignas(64) Padded { double v = 0; };
   std::vector<Padded> maxd2_of(maxt);
-  const double tr0 = prof ? par::wtime() : 0;
+  const double tr0 = prof || balancing ? par::wtime() : 0;
   std::array<double, StepProfile::kThreads> tgather{};  // when each thread left its gather loop (profile)
   // One region, one barrier. Thread t works on one block of grains in every phase: its owners' pairs, its
   // grains' wall entries, its grains' gather and integration. Only the partner contributions of pairs that
@@ -232,6 +272,74 @@ void Simulation::forces_and_integrate(bool integrate, bool update_history) {
     const double tb_start = balancing ? par::wtime() : 0;
     size_t g0 = split[tid], g1 = split[tid + 1];
     if ((size_t)nt != maxt) par::block_of(n, tid, nt, g0, g1);  // a smaller team than planned (never by default)
+    const bool fr = frames && (size_t)nt == maxt;  // (a smaller team than planned reads the grains' arrays)
+    PairKernelArgs kf = ka;
+    if (fr) {
+      Frame& F = frame_[tid];
+      const size_t nown = g1 - g0;
+      if (refresh) {
+        F.g0 = g0;
+        F.g1 = g1;
+        F.n = n;
+        F.pairs = pi_.size();
+        F.gen = rebuilds_;
+        std::vector<uint32_t>& gl = F.ghost;
+        gl.clear();
+        const size_t q0 = pstart_[g0], q1 = pstart_[g1];
+        for (size_t q = q0; q < q1; ++q)
+          if (pj_[q] < g0 || pj_[q] >= g1) gl.push_back(pj_[q]);
+        std::sort(gl.begin(), gl.end());
+        gl.erase(std::unique(gl.begin(), gl.end()), gl.end());
+        for (size_t q = q0; q < q1; ++q) {
+          const uint32_t j = pj_[q];
+          lpi_[q] = pi_[q] - (uint32_t)g0;
+          lpj_[q] = j >= g0 && j < g1 ? j - (uint32_t)g0
+                                      : (uint32_t)(nown + (std::lower_bound(gl.begin(), gl.end(), j) - gl.begin()));
+        }
+        const size_t m = nown + gl.size();
+        F.x.resize(m);
+        F.v.resize(m);
+        F.w.resize(m);
+        F.r.resize(m);
+        F.mat.resize(m);
+        // Radii and materials change only with a build (a topology change, or init() after an edit, as the masses).
+        std::memcpy(F.r.data(), p.r.data() + g0, nown * sizeof(double));
+        std::memcpy(F.mat.data(), p.mat.data() + g0, nown * sizeof(int32_t));
+        for (size_t s = 0; s < gl.size(); ++s) {
+          F.r[nown + s] = p.r[gl[s]];
+          F.mat[nown + s] = p.mat[gl[s]];
+        }
+      }
+      std::memcpy(F.x.data(), p.x.data() + g0, nown * sizeof(Vec3));
+      std::memcpy(F.v.data(), p.v.data() + g0, nown * sizeof(Vec3));
+      std::memcpy(F.w.data(), p.w.data() + g0, nown * sizeof(Vec3));
+      if (refresh) {
+#pragma omp barrier  // every frame's ghost list made and sized
+      }
+      for (int u = 0; u < nt; ++u) {  // this block's grains that are ghosts of thread u, from this thread's lines
+        if (u == tid) continue;
+        Frame& G = frame_[u];
+        const auto a = std::lower_bound(G.ghost.begin(), G.ghost.end(), (uint32_t)g0);
+        const auto b = std::lower_bound(a, G.ghost.end(), (uint32_t)g1);
+        size_t s = (G.g1 - G.g0) + (size_t)(a - G.ghost.begin());
+        for (auto it = a; it != b; ++it, ++s) {
+          const uint32_t j = *it;
+          G.x[s] = p.x[j];
+          G.v[s] = p.v[j];
+          G.w[s] = p.w[j];
+        }
+      }
+#pragma omp barrier  // every ghost written
+      kf.pi = lpi_.data();
+      kf.pj = lpj_.data();
+      kf.X = F.x.data()->data();
+      kf.V = F.v.data()->data();
+      kf.W = F.w.data()->data();
+      kf.R = F.r.data();
+      kf.mat = F.mat.data();
+      if (pt) lap(pt->fork);
+    }
+    const PairKernelArgs& kargs = fr ? kf : ka;
     {  // this thread's pairs: those owned by its block of grains, in chunks of owners, each summed over its
        // own pairs while the chunk's pair outputs are in L1
       std::vector<double>& out = scratch_[tid].v;
@@ -266,7 +374,7 @@ void Simulation::forces_and_integrate(bool integrate, bool update_history) {
         for (size_t gb = g0; gb < g1; gb += kOwnerChunk) {
           const size_t ge = std::min(g1, gb + kOwnerChunk);
           out.resize(8 * (size_t)(pst[ge] - pst[gb]));
-          kernel(ka, pst[gb], pst[ge], out.data());
+          kernel(kargs, pst[gb], pst[ge], out.data());
           const double* const o0 = out.data() - 8 * (size_t)pst[gb];
           for (size_t k = gb; k < ge; ++k) {
             const double rk = rr[k];
@@ -329,7 +437,7 @@ void Simulation::forces_and_integrate(bool integrate, bool update_history) {
         InContrib* const pin = pin_.data();
         for (size_t i = 0; i < ob.count; ++i) pin[ob.e[i].slot] = ob.e[i].c;
       }
-    if (integrate && nt > 1)  // (counted with the gather)
+    if (integrate && nt > 1 && !fr)  // (counted with the gather; with the frames no other thread reads these)
       for (Vec3* a : {p.x.data(), p.v.data(), p.w.data()}) claim_for_writing(a + g0, g1 - g0);
     // The wall sums, each in its fixed (id) order, walls dealt round the threads: bit-identical for any count.
     for (int wl = tid; wl < 6; wl += nt) {
@@ -402,7 +510,8 @@ void Simulation::forces_and_integrate(bool integrate, bool update_history) {
       tgather[tid] = tp;
     }
   }
-  const double tr1 = prof ? par::wtime() : 0;
+  const double tr1 = prof || balancing ? par::wtime() : 0;
+  if (balancing && halo == Halo::Auto) halo_tuner_.record(frames, tr1 - tr0);
   if (prof)
     for (int t = 0; t < prof->threads && t < StepProfile::kThreads; ++t) prof->th[t].join += tr1 - tgather[t];
   if (balancing) {

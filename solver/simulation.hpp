@@ -292,6 +292,13 @@ class Simulation {
   uint64_t extended_builds() const { return extended_builds_; }  // those that only searched around added grains
   // A test switch: false makes every build a full search (the extended builds must give the same bits).
   bool extend_lists = true;
+  // How the pair kernels of 2+ threads read the grains of the other blocks (forces.cpp, Frame): straight from
+  // the grains' arrays (Shared), from per-thread copies (Frames), or whichever measured faster (Auto: timed in
+  // turn for 64 steps every 1024, since the faster changes with this VM's phase). All three give the same bits.
+  enum class Halo { Auto, Shared, Frames };
+  Halo halo = Halo::Auto;
+  uint64_t steps_with_frames() const { return halo_tuner_.frame_steps; }  // (benchmarks)
+  uint64_t steps_timed_halo() const { return halo_tuner_.steps; }
 
   // Contact loop access for post-processing (crushing check, stats): visit pairs currently in contact.
   // force: on i (the owner, lower id); history: the law's (row.history); sliding: capped at mu F_n.
@@ -444,6 +451,29 @@ class Simulation {
   // Per (writer thread, receiving thread): the partner contributions of the writer's pairs whose partner lies in
   // the receiver's block, with their slots in pin_; the receiver copies them into pin_ after the barrier. So no
   // line of pin_ is written by two threads in the pair phase (bench/README.md, issue 14's outbox).
+  // Per thread on 2+ threads: what its pair kernel reads, in lines no other thread reads. Its block's x, v, w,
+  // r, mat (copied by itself at the start of each step) and the ghosts: the other blocks' partners of its pairs,
+  // copied there by their own threads from their own lines. On these VMs a line of x that the other core read
+  // (the halo) cost both cores: timed per chunk, the kernel ran 1.2-3x slower per pair over ~1400 grains beside
+  // the block boundary, not only where its partners lay, and private copies of every x, v, w made it as fast as
+  // on 1 thread (bench/README.md, 22 Dec 13:00). Rebuilt after each neighbour build or block move.
+  struct alignas(64) Frame {
+    size_t g0 = 0, g1 = 0, pairs = 0, n = 0;
+    uint64_t gen = ~0ull;         // rebuilds_ when its lists were made
+    std::vector<uint32_t> ghost;  // grain index of each ghost, ascending (frame index: g1 - g0 + slot)
+    RawVector<Vec3> x, v, w;
+    RawVector<double> r;
+    RawVector<int32_t> mat;
+  };
+  std::vector<Frame> frame_;
+  struct HaloTuner {
+    uint64_t steps = 0, frame_steps = 0;  // parallel evaluations timed, and those that used the frames
+    double t[2] = {0, 0};                 // this cycle's trial times (Shared, Frames)
+    bool frames = false;                  // the choice for the rest of the cycle
+    bool use(uint64_t k) const;           // frames for evaluation k of the cycle?
+    void record(bool used_frames, double seconds);
+  } halo_tuner_;
+  RawVector<uint32_t> lpi_, lpj_;  // each pair's owner and partner as indices into its thread's frame
   struct alignas(64) OutEntry { InContrib c; uint64_t slot, pad; };  // one cache line, written whole
   struct alignas(64) Outbox { std::vector<OutEntry> e; size_t count = 0; };
   std::vector<Outbox> outbox_;  // [writer * team + receiver]

@@ -38,8 +38,9 @@ struct OedResult {
 
 // Oedometric loading: sigma_z servo-ramped from the confinement to 10 MPa, lateral walls fixed.
 OedResult oedometric(ModelMode mode, int threads, uint64_t ramp = 40000, double sigma_lim0 = 6e8, int sort_interval = 20,
-                     double skin = -1, bool by_id = false, bool extend = true) {
+                     double skin = -1, bool by_id = false, bool extend = true, Simulation::Halo halo = Simulation::Halo::Auto) {
   OedResult r{confined()};
+  r.sim.halo = halo;
   r.sim.transfer_by_id = by_id;
   r.sim.extend_lists = extend;
   r.sim.prm.mode = mode;
@@ -293,6 +294,15 @@ TEST(CrushRun, SpatialSortChangesNothing) {
 // After grains are replaced the next neighbour build carries the histories over through the grains' places at the
 // last build (by index) instead of exporting and looking them up by id: the two must give the same bits, with
 // the spatial sort moving grains at every fifth build in between.
+// The threads' frames (copies of their blocks and ghosts) are made again after every build, so after every
+// topology change: on 2 threads with the frames throughout, the events and bits of 1 thread.
+TEST(CrushRun, SameEventsWithThreadFrames) {
+  const OedResult a = oedometric(ModelMode::Reference, 1, 3000, 4.5e8);
+  const OedResult b = oedometric(ModelMode::Reference, 2, 3000, 4.5e8, 20, -1, false, true, Simulation::Halo::Frames);
+  ASSERT_GT(a.total, 2u);
+  expect_same_run(a, b);
+}
+
 TEST(CrushRun, HistoriesCarriedByIndexAreThoseCarriedById) {
   // (Both with full searches: an extended build keeps the survivors' build positions, so the builds, and the
   // sorts, come at other steps; ExtendedBuildsGiveTheBitsOfFullSearches below.)

@@ -116,6 +116,39 @@ TEST(Invariance, AnyPartitionOfTheGrainsAmongThreadsBitIdentical) {
   }
 }
 
+// On 2+ threads the pair kernels read the other blocks' grains either from the grains' arrays or from per-thread
+// frames (copies of the block and of its ghosts, written by the ghosts' own threads); Auto times both in turn and
+// switches between them within the run. Every way gives the bits of one thread, whatever the partition.
+TEST(Invariance, HaloModesBitIdentical) {
+  Simulation base = cp::testing::confined_specimen(300, 1e6, 12);
+  const Stage st = shear_stage();
+  Simulation a = base;
+  a.set_threads(1);
+  a.run_stage(st);
+  using H = Simulation::Halo;
+  for (const H h : {H::Shared, H::Frames, H::Auto})
+    for (const std::vector<double>& sh : std::vector<std::vector<double>>{{}, {0.1, 0.9}, {0.2, 0.3, 0.5}}) {
+      Simulation b = base;
+      const int nt = sh.empty() ? 2 : (int)sh.size();
+      b.set_threads(nt);
+      b.set_thread_shares(sh);
+      b.halo = h;
+      b.run_stage(st);
+      const std::string what = fmt::format("halo {}, {} threads, {} shares", (int)h, nt, sh.size());
+      if (h == H::Auto) {  // both ways were used within the run
+        EXPECT_GT(b.steps_with_frames(), 0u) << what;
+        EXPECT_LT(b.steps_with_frames(), b.steps_timed_halo()) << what;
+      }
+      for (size_t k = 0; k < a.p.size(); ++k)
+        for (int c = 0; c < 3; ++c) {
+          ASSERT_EQ(a.p.x[k][c], b.p.x[k][c]) << what;
+          ASSERT_EQ(a.p.v[k][c], b.p.v[k][c]) << what;
+          ASSERT_EQ(a.p.w[k][c], b.p.w[k][c]) << what;
+        }
+      for (int w = 0; w < 6; ++w) EXPECT_EQ(a.wall_force[w], b.wall_force[w]) << what;
+    }
+}
+
 // The vectorised pair loop exists once per instruction set and in two forms (one material: parameters
 // broadcast; several: gathered per pair), the wall loop once per instruction set: each must give the bits of
 // the scalar baseline. In the

@@ -49,7 +49,8 @@ template <class Law, bool kOneMaterial, bool kUpdate, bool kEnergy = false>
 #pragma GCC ivdep
   for (size_t k = k0; k < k1; ++k) {
     // 32-bit element offsets: the form the vectoriser turns into gathers (pointer arithmetic it does not).
-    // Reading the grains' own arrays beat a per-step packed copy of them (measured: no copy, one barrier less).
+    // On 1 thread the grains' own arrays (a per-step packed copy was slower); on 2+ threads, the grains' arrays or
+    // the threads' frames (Simulation::Halo), each index then into its thread's frame.
     const uint32_t ii = pi[k], jj = pj[k], bi = ii * 3, bj = jj * 3;
     const double d[3] = {X[bi] - X[bj], X[bi + 1] - X[bj + 1], X[bi + 2] - X[bj + 2]};
     const double ri = R[ii], rj = R[jj];
