@@ -812,8 +812,8 @@ static void print_profile(const StepProfile& pr) {
              pr.steps, pr.builds, pr.total * us, pr.build * us, pr.tail * us, pr.servo * us, pr.hook * us, pr.observer * us);
   for (int t = 0; t < pr.threads && t < StepProfile::kThreads; ++t) {
     const StepProfile::Thread& h = pr.th[t];
-    fmt::print("    thread {}: fork {:.1f}, pairs {:.1f}, walls {:.1f}, barrier wait {:.1f}, gather+integrate {:.1f}, join wait {:.1f}\n", t,
-               h.fork * us, h.pairs * us, h.walls * us, h.barrier * us, h.gather * us, h.join * us);
+    fmt::print("    thread {}: fork {:.1f}, frames {:.1f}, pairs {:.1f}, walls {:.1f}, barrier wait {:.1f}, gather+integrate {:.1f}, join wait {:.1f}\n", t,
+               h.fork * us, h.halo * us, h.pairs * us, h.walls * us, h.barrier * us, h.gather * us, h.join * us);
   }
 }
 

@@ -329,7 +329,9 @@ void Simulation::forces_and_integrate(bool integrate, bool update_history) {
           G.w[s] = p.w[j];
         }
       }
+      if (pt) lap(pt->halo);
 #pragma omp barrier  // every ghost written
+      if (pt) lap(pt->barrier);
       kf.pi = lpi_.data();
       kf.pj = lpj_.data();
       kf.X = F.x.data()->data();
@@ -337,7 +339,6 @@ void Simulation::forces_and_integrate(bool integrate, bool update_history) {
       kf.W = F.w.data()->data();
       kf.R = F.r.data();
       kf.mat = F.mat.data();
-      if (pt) lap(pt->fork);
     }
     const PairKernelArgs& kargs = fr ? kf : ka;
     {  // this thread's pairs: those owned by its block of grains, in chunks of owners, each summed over its

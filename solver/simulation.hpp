@@ -169,7 +169,9 @@ struct StepHook {
 // serial tail of the force evaluation, servo, hook (crushing check) and observer, and the whole step.
 struct StepProfile {
   static constexpr int kThreads = 16;
-  struct alignas(64) Thread { double fork = 0, pairs = 0, walls = 0, barrier = 0, gather = 0, join = 0; };
+  // halo: the threads' frames (Simulation::Halo), the copies of the block and of the ghosts; barrier: every wait
+  // at a barrier inside the step (the frames' and the pair phase's).
+  struct alignas(64) Thread { double fork = 0, halo = 0, pairs = 0, walls = 0, barrier = 0, gather = 0, join = 0; };
   std::array<Thread, kThreads> th{};
   double build = 0, tail = 0, servo = 0, hook = 0, observer = 0, total = 0;
   uint64_t steps = 0, builds = 0;
