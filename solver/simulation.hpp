@@ -450,9 +450,6 @@ class Simulation {
   // VM's slow phase, bench/README.md).
   struct alignas(64) ThreadScratch { std::vector<double> v; };
   std::vector<ThreadScratch> scratch_;  // per thread: the pair loop's outputs for one chunk of owners
-  // Per (writer thread, receiving thread): the partner contributions of the writer's pairs whose partner lies in
-  // the receiver's block, with their slots in pin_; the receiver copies them into pin_ after the barrier. So no
-  // line of pin_ is written by two threads in the pair phase (bench/README.md, issue 14's outbox).
   // Per thread on 2+ threads: what its pair kernel reads, in lines no other thread reads. Its block's x, v, w,
   // r, mat (copied by itself at the start of each step) and the ghosts: the other blocks' partners of its pairs,
   // copied there by their own threads from their own lines. On these VMs a line of x that the other core read
@@ -468,7 +465,7 @@ class Simulation {
     RawVector<int32_t> mat;
   };
   std::vector<Frame> frame_;
-  struct HaloTuner {
+  struct HaloTuner {  // Halo::Auto's trials and choice (forces.cpp)
     uint64_t steps = 0, frame_steps = 0;  // parallel evaluations timed, and those that used the frames
     double t[2] = {0, 0};                 // this cycle's trial times (Shared, Frames)
     bool frames = false;                  // the choice for the rest of the cycle
@@ -476,6 +473,9 @@ class Simulation {
     void record(bool used_frames, double seconds);
   } halo_tuner_;
   RawVector<uint32_t> lpi_, lpj_;  // each pair's owner and partner as indices into its thread's frame
+  // Per (writer thread, receiving thread): the partner contributions of the writer's pairs whose partner lies in
+  // the receiver's block, with their slots in pin_; the receiver copies them into pin_ after the barrier. So no
+  // line of pin_ is written by two threads in the pair phase (bench/README.md, issue 14's outbox).
   struct alignas(64) OutEntry { InContrib c; uint64_t slot, pad; };  // one cache line, written whole
   struct alignas(64) Outbox { std::vector<OutEntry> e; size_t count = 0; };
   std::vector<Outbox> outbox_;  // [writer * team + receiver]
