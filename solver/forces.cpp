@@ -133,29 +133,27 @@ void Simulation::stream_fence() {
 }
 
 // Halo::Auto (issue 14). In this VM's fast phase (a cache line crosses between the vCPUs in ~130 ns) the shared
-// reads are ~5 % faster than the frames, whose copies cost ~8 us/step; in the slow phase (~550 ns) the frames are
-// 6-10 % faster (bench/README.md, 22 Dec). The phase changes within minutes, so each cycle of kHaloCycle parallel
-// evaluations times both for kHaloTrial (the first kHaloSkip of each not counted: a refresh of the frames'
-// lists), then keeps the faster. The choice never changes a result, only the time.
-constexpr uint64_t kHaloCycle = 1024, kHaloTrial = 64, kHaloSkip = 8;
-
-bool Simulation::HaloTuner::use(uint64_t k) const {
-  const uint64_t c = k % kHaloCycle;
-  if (c < kHaloTrial) return false;
-  if (c < 2 * kHaloTrial) return true;
+// reads are ~5 % faster than the frames, whose copies cost ~5.5 us/step; in the slow phase (~550 ns) the frames
+// are 6-10 % faster on small specimens, and on the crushing path they lose (bench/README.md, 22 Dec). The phase
+// changes within minutes, so each cycle times both (HaloTuner, simulation.hpp). The choice changes no result.
+bool HaloTuner::use(uint64_t k) const {
+  const uint64_t c = k % kCycle;
+  if (c < kTrial) return false;
+  if (c < 2 * kTrial) return true;
   return frames;
 }
 
-void Simulation::HaloTuner::record(bool used_frames, double seconds) {
-  const uint64_t c = steps % kHaloCycle;
-  if (c < 2 * kHaloTrial && c % kHaloTrial >= kHaloSkip) t[used_frames] += seconds;
-  if (c == 2 * kHaloTrial - 1) {
+void HaloTuner::record(bool used_frames, double seconds) {
+  const uint64_t c = steps % kCycle;
+  if (c < 2 * kTrial && c % kTrial >= kSkip) t[used_frames] += seconds;
+  if (c == 2 * kTrial - 1) {
     frames = t[1] < t[0];
     t[0] = t[1] = 0;
   }
   ++steps;
   frame_steps += used_frames;
 }
+
 void Simulation::forces_and_integrate(bool integrate, bool update_history) {
   StepProfile* const prof = profile;
   const double tb0 = prof ? par::wtime() : 0;

@@ -178,6 +178,18 @@ struct StepProfile {
   int threads = 0;
 };
 
+// Simulation::Halo::Auto's trials and choice (forces.cpp): in each cycle of kCycle parallel force evaluations, the
+// first kTrial use the shared reads and the next kTrial the threads' frames (the first kSkip of each not timed);
+// the faster of the two is used for the rest of the cycle.
+struct HaloTuner {
+  static constexpr uint64_t kCycle = 1024, kTrial = 64, kSkip = 8;
+  uint64_t steps = 0, frame_steps = 0;  // parallel evaluations timed, and those that used the frames
+  double t[2] = {0, 0};                 // this cycle's trial times (shared, frames)
+  bool frames = false;                  // the choice for the rest of the cycle
+  bool use(uint64_t k) const;           // frames for evaluation k?
+  void record(bool used_frames, double seconds);  // evaluation number `steps` took this long
+};
+
 // A snapshot of the macroscopic state (what the history file records).
 
 struct State {
@@ -465,13 +477,7 @@ class Simulation {
     RawVector<int32_t> mat;
   };
   std::vector<Frame> frame_;
-  struct HaloTuner {  // Halo::Auto's trials and choice (forces.cpp)
-    uint64_t steps = 0, frame_steps = 0;  // parallel evaluations timed, and those that used the frames
-    double t[2] = {0, 0};                 // this cycle's trial times (Shared, Frames)
-    bool frames = false;                  // the choice for the rest of the cycle
-    bool use(uint64_t k) const;           // frames for evaluation k of the cycle?
-    void record(bool used_frames, double seconds);
-  } halo_tuner_;
+  HaloTuner halo_tuner_;
   RawVector<uint32_t> lpi_, lpj_;  // each pair's owner and partner as indices into its thread's frame
   // Per (writer thread, receiving thread): the partner contributions of the writer's pairs whose partner lies in
   // the receiver's block, with their slots in pin_; the receiver copies them into pin_ after the barrier. So no

@@ -149,6 +149,29 @@ TEST(Invariance, HaloModesBitIdentical) {
     }
 }
 
+// Halo::Auto's choice: each cycle times the shared reads, then the frames, and keeps the faster for its rest.
+TEST(HaloTuner, KeepsTheFasterWayOfEachCycle) {
+  using T = cp::HaloTuner;
+  for (const bool frames_faster : {true, false}) {
+    T h;
+    for (int cycle = 0; cycle < 2; ++cycle) {
+      for (uint64_t k = 0; k < T::kCycle; ++k) {
+        const bool f = h.use(h.steps);
+        if (k < T::kTrial) EXPECT_FALSE(f) << k;
+        else if (k < 2 * T::kTrial) EXPECT_TRUE(f) << k;
+        else EXPECT_EQ(f, frames_faster) << k;
+        // The faster way's first kSkip evaluations are slow (the frames' refresh, say): counted, they would
+        // make it look slower.
+        const bool faster = f == frames_faster;
+        const double sec = faster && k % T::kTrial < T::kSkip ? 1.0 : (faster ? 1e-4 : 2e-4);
+        h.record(f, sec);
+      }
+    }
+    EXPECT_EQ(h.steps, 2 * T::kCycle);
+    EXPECT_EQ(h.frame_steps, frames_faster ? 2 * (T::kCycle - T::kTrial) : 2 * T::kTrial);
+  }
+}
+
 // The vectorised pair loop exists once per instruction set and in two forms (one material: parameters
 // broadcast; several: gathered per pair), the wall loop once per instruction set: each must give the bits of
 // the scalar baseline. In the
