@@ -256,9 +256,11 @@ void Simulation::forces_and_integrate(bool integrate, bool update_history) {
   // One region, one barrier. Thread t works on one block of grains in every phase: its owners' pairs, its
   // grains' wall entries, its grains' gather and integration. Only the partner contributions of pairs that
   // cross the block boundary, and the positions of the grains beside it, are shared between threads.
-#pragma omp parallel
-  {
-    const int tid = par::thread_id(), nt = par::thread_count();
+  // On 1 thread the region's body runs without a region: an empty GOMP region and its barrier cost ~3 us here,
+  // ~1 % of a 4913-grain step and more of a small specimen's (bench/README.md, 22 Dec).
+  // (Called inside a caller's region, an envelope's probe thread say, it is that thread's alone: tid 0 of 1, and
+  // no barrier, which would bind to the caller's team.)
+  auto region = [&](const int tid, const int nt) {
     StepProfile::Thread* const pt = prof && tid < StepProfile::kThreads ? &prof->th[tid] : nullptr;
     double tp = pt ? par::wtime() : 0;
     if (pt) pt->fork += tp - tr0;
@@ -426,7 +428,9 @@ void Simulation::forces_and_integrate(bool integrate, bool update_history) {
     }
     if (pt) lap(pt->walls);
     const double tb_arrive = balancing ? par::wtime() : 0;
+    if (nt > 1) {
 #pragma omp barrier  // every pair and wall force is known
+    }
     const double tb_leave = balancing ? par::wtime() : 0;
     if (pt) lap(pt->barrier);
     if (nt > 1)  // the other threads' contributions to this block's grains, into their slots (any order)
@@ -508,6 +512,12 @@ void Simulation::forces_and_integrate(bool integrate, bool update_history) {
       lap(pt->gather);
       tgather[tid] = tp;
     }
+  };
+  if (maxt > 1) {
+#pragma omp parallel
+    region(par::thread_id(), par::thread_count());
+  } else {
+    region(0, 1);
   }
   const double tr1 = prof || balancing ? par::wtime() : 0;
   if (balancing && halo == Halo::Auto) halo_tuner_.record(frames, tr1 - tr0);
