@@ -253,9 +253,10 @@ void Simulation::forces_and_integrate(bool integrate, bool update_history) {
   std::vector<Padded> maxd2_of(maxt);
   const double tr0 = prof || balancing ? par::wtime() : 0;
   std::array<double, StepProfile::kThreads> tgather{};  // when each thread left its gather loop (profile)
-  // One region, one barrier. Thread t works on one block of grains in every phase: its owners' pairs, its
-  // grains' wall entries, its grains' gather and integration. Only the partner contributions of pairs that
-  // cross the block boundary, and the positions of the grains beside it, are shared between threads.
+  // One region, one barrier (two with the frames). Thread t works on one block of grains in every phase: its
+  // owners' pairs, its grains' wall entries, its grains' gather and integration. Only the partner contributions
+  // of pairs that cross the block boundary, and the positions of the grains beside it (read in place, or copied
+  // into the readers' frames by their owners), are shared between threads.
   // On 1 thread the region's body runs without a region: an empty GOMP region and its barrier cost ~3 us here,
   // ~1 % of a 4913-grain step and more of a small specimen's (bench/README.md, 22 Dec).
   // (Called inside a caller's region, an envelope's probe thread say, it is that thread's alone: tid 0 of 1, and
